@@ -1,0 +1,20 @@
+# Compiler flags shared by every target: ISA level, warnings, no fast-math.
+add_library(qwr_flags INTERFACE)
+if(QWR_NATIVE)
+  set(QWR_ISA_FLAGS "-march=native")
+else()
+  # portable default; pinned so that one binary gives the same bits on every x86-64-v3 machine
+  set(QWR_ISA_FLAGS "-march=x86-64-v3")
+endif()
+separate_arguments(_qwr_isa UNIX_COMMAND "${QWR_ISA_FLAGS}")
+target_compile_options(qwr_flags INTERFACE ${_qwr_isa} -fno-fast-math -Wall -Wextra
+                                           -Wno-unused-parameter)
+# GCC 12 reports false -Wrestrict positives inside std::string at -O3 (GCC bug 105329)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(qwr_flags INTERFACE -Wno-restrict)
+endif()
+if(QWR_WERROR)
+  target_compile_options(qwr_flags INTERFACE -Werror)
+endif()
+# math is single-threaded per run: parallelism comes from running cells side by side
+target_compile_definitions(qwr_flags INTERFACE EIGEN_DONT_PARALLELIZE EIGEN_MPL2_ONLY)

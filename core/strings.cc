@@ -1,0 +1,55 @@
+#include "core/strings.h"
+
+#include <algorithm>
+#include <cctype>
+
+#include "core/error.h"
+
+namespace qwr::core {
+
+int EditDistance(std::string_view a, std::string_view b) {
+  std::vector<int> prev(b.size() + 1), cur(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) prev[j] = static_cast<int>(j);
+  for (size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = static_cast<int>(i);
+    for (size_t j = 1; j <= b.size(); ++j) {
+      const bool same = std::tolower(static_cast<unsigned char>(a[i - 1])) ==
+                        std::tolower(static_cast<unsigned char>(b[j - 1]));
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (same ? 0 : 1)});
+    }
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+std::string Nearest(std::string_view name, const std::vector<std::string>& candidates) {
+  std::string best;
+  int best_distance = 1 << 30;
+  for (const auto& c : candidates) {
+    const int d = EditDistance(name, c);
+    if (d < best_distance) {
+      best_distance = d;
+      best = c;
+    }
+  }
+  return best;
+}
+
+std::string Join(const std::vector<std::string>& items, std::string_view sep) {
+  std::string out;
+  for (size_t i = 0; i < items.size(); ++i) {
+    if (i > 0) out += sep;
+    out += items[i];
+  }
+  return out;
+}
+
+void ThrowUnknown(std::string_view what, std::string_view name,
+                  const std::vector<std::string>& valid) {
+  std::string msg = "unknown " + std::string(what) + " '" + std::string(name) + "'";
+  if (!valid.empty()) msg += " (did you mean '" + Nearest(name, valid) + "'?)";
+  msg += "; valid: " + Join(valid);
+  throw UsageError(msg);
+}
+
+}  // namespace qwr::core

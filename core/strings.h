@@ -1,0 +1,26 @@
+// Small string helpers: edit distance and "did you mean" suggestions.
+#ifndef QWR_CORE_STRINGS_H_
+#define QWR_CORE_STRINGS_H_
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace qwr::core {
+
+// Levenshtein distance (case-insensitive).
+int EditDistance(std::string_view a, std::string_view b);
+
+// The candidate closest to `name` by edit distance (first on ties); empty if none.
+std::string Nearest(std::string_view name, const std::vector<std::string>& candidates);
+
+// "unknown <what> 'name' (did you mean 'x'?); valid: a, b, c" as a UsageError.
+[[noreturn]] void ThrowUnknown(std::string_view what, std::string_view name,
+                               const std::vector<std::string>& valid);
+
+// Comma-joined list.
+std::string Join(const std::vector<std::string>& items, std::string_view sep = ", ");
+
+}  // namespace qwr::core
+
+#endif  // QWR_CORE_STRINGS_H_

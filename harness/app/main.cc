@@ -1,0 +1,32 @@
+// The `qwr` command line: parses flags and wires the libraries together. Each subcommand
+// lives in its own file (commands_*.cc) and is registered in RegisterCommands().
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
+
+#include "core/error.h"
+#include "core/provenance.h"
+#include "harness/app/commands.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"qwr: a reproducibility benchmark harness for Q-Value Weighted Regression"};
+  app.set_version_flag("--version", qwr::core::VersionString());
+  app.require_subcommand(1);
+  qwr::app::RegisterCommands(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    // CLI11 returns 0 for --help/--version; every other parse failure is a usage error
+    return code == 0 ? 0 : qwr::core::kExitUsage;
+  }
+  try {
+    return qwr::app::RunSelected(app);
+  } catch (const qwr::core::UsageError& e) {
+    std::fprintf(stderr, "qwr: error: %s\n", e.what());
+    return qwr::core::kExitUsage;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "qwr: error: %s\n", e.what());
+    return qwr::core::kExitRuntime;
+  }
+}

@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# Installs every dependency of qwr from Debian packages. Idempotent and non-interactive; run as
+# root (or with sudo available). Flags:
+#   --bench-peers   also install libtorch + OpenBLAS for the optional benchmark peer
+#   --slurm         also install slurm-wlm + munge for the Slurm integration test
+#   --browser       also install chromium for the report rendering test
+set -euo pipefail
+
+packages=(
+  build-essential cmake pkg-config git clang-format
+  libeigen3-dev libmujoco-dev libqhull-dev libsqlite3-dev sqlite3 libfmt-dev catch2
+  libbenchmark-dev libcli11-dev libtomlplusplus-dev python3 python3-numpy
+)
+for arg in "$@"; do
+  case "$arg" in
+    --bench-peers) packages+=(libtorch-dev libopenblas0-pthread libopenblas-dev) ;;
+    --slurm) packages+=(slurm-wlm munge) ;;
+    --browser) packages+=(chromium) ;;
+    *) echo "setup.sh: unknown flag '$arg' (valid: --bench-peers, --slurm, --browser)" >&2; exit 2 ;;
+  esac
+done
+
+# only the missing ones, so that a second run is a no-op
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "setup.sh: all ${#packages[@]} packages present"
+  exit 0
+fi
+
+sudo=""
+if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+echo "setup.sh: installing ${missing[*]}"
+# refresh the package lists when they are missing or older than a day
+if [ -z "$(find /var/lib/apt/lists -maxdepth 1 -name '*Packages*' -mtime -1 2>/dev/null | head -1)" ]; then
+  $sudo apt-get update -q
+fi
+$sudo apt-get install -y -q --no-install-recommends "${missing[@]}"

@@ -1,0 +1,2 @@
+qwr_test(core_tests SOURCES rng_test.cc params_test.cc hash_test.cc serialize_test.cc
+         LIBS qwr_core)

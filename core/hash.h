@@ -34,6 +34,12 @@ uint64_t Hash64(std::string_view bytes);
 // 16 lowercase hex digits.
 std::string Hex64(uint64_t value);
 
+// The deterministic run id: 16 hex digits of the hash of algorithm name, the canonical resolved
+// settings text (ParamSpec::Canonical, which excludes the budget), environment name and seed.
+// Part of the database format: never change it.
+std::string RunId(std::string_view algo, std::string_view canonical_settings,
+                  std::string_view env, uint64_t seed);
+
 }  // namespace qwr::core
 
 #endif  // QWR_CORE_HASH_H_

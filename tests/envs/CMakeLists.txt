@@ -1,0 +1,8 @@
+foreach(dir mujoco minatar toy)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/conformance_test.cc)
+  qwr_test(envs_conformance_tests SOURCES conformance_test.cc LIBS qwr_envs_all)
+endif()

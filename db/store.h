@@ -1,0 +1,316 @@
+// The SQLite storage layer: runs, evaluations, iteration statistics, training episodes and
+// sweeps in one database file, plus the merge of per-task shard databases and CSV export.
+//
+// Facts the design follows (sqlite.org/wal.html, the SQLite FAQ):
+//   - WAL journal mode, busy_timeout on every connection, foreign keys on;
+//   - writers use short BEGIN IMMEDIATE transactions;
+//   - WAL does not work over a network file system: on a cluster every array task writes its own
+//     shard database, and Merge() folds the shards into the main database afterwards;
+//   - every primary key is deterministic (run id from core::RunId, iteration numbers, env steps,
+//     episode indices, statistic names), so INSERT OR IGNORE makes re-inserts and merges
+//     idempotent.
+// Schema versions live in PRAGMA user_version and are upgraded by forward migrations; a database
+// written by a newer schema is refused.
+//
+// A Store is one connection: not thread-safe, and not to be shared across fork(); every process
+// or thread opens its own Store on the same file.
+#ifndef QWR_DB_STORE_H_
+#define QWR_DB_STORE_H_
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+struct sqlite3;
+struct sqlite3_stmt;
+
+namespace qwr::db {
+
+// The schema version this build writes (PRAGMA user_version).
+inline constexpr int kSchemaVersion = 1;
+
+// Life cycle of a run.
+enum class RunStatus { kPending, kRunning, kDone, kFailed, kDiverged, kInterrupted };
+
+// "pending", "running", "done", "failed", "diverged", "interrupted".
+std::string_view StatusName(RunStatus status);
+
+// The inverse of StatusName; throws core::RuntimeError on an unknown name.
+RunStatus ParseStatus(std::string_view name);
+
+// One row of `runs`. Times are unix seconds (0 = not set); wall and CPU seconds are totals over
+// every attempt of the run.
+struct RunRecord {
+  std::string run_id;    // deterministic, from core::RunId (the caller computes it)
+  std::string algo;      // e.g. "qwr"
+  std::string preset;    // e.g. "paper"
+  std::string label;     // free-form display label (may be empty)
+  std::string env;       // e.g. "Hopper"
+  std::string suite;     // e.g. "mujoco", "minatar", "toy"
+  uint64_t seed = 0;     // stored as the INTEGER with the same 64 bits
+  std::string settings;  // canonical resolved key=value text (ParamSpec::Canonical)
+  int64_t budget_steps = 0;
+  RunStatus status = RunStatus::kPending;
+  std::string message;  // why it failed / diverged / was interrupted
+  int64_t env_steps = 0;   // env steps done, as of the last recorded iteration
+  int64_t iterations = 0;  // iterations done, as of the last recorded iteration
+  std::string lease_host;  // empty when no process holds the run
+  int64_t lease_pid = 0;
+  double lease_heartbeat = 0;
+  std::string provenance;  // key=value lines (core::Provenance::Items) or JSON
+  double created = 0;
+  double started = 0;   // first time the status became running
+  double finished = 0;  // last time the status became done, failed or diverged
+  double wall_seconds = 0;
+  double cpu_seconds = 0;
+  std::string checkpoint_path;       // the latest checkpoint file (empty if none)
+  std::optional<std::string> sweep;  // the sweep that planned it, if any
+};
+
+// One evaluation's result, as handed to RecordIteration.
+struct EvalSummary {
+  double mean_return = 0;
+  double std_return = 0;
+  int64_t episodes = 0;
+  double wall_seconds = 0;  // since the start of the run
+};
+
+// One row of `evals`.
+struct EvalRecord {
+  int64_t iteration = 0;
+  int64_t env_steps = 0;
+  double mean_return = 0;
+  double std_return = 0;
+  int64_t episodes = 0;
+  double wall_seconds = 0;
+};
+
+// A named scalar of one iteration (loss, entropy, ...).
+struct Stat {
+  std::string key;
+  double value = 0;
+};
+
+// One row of `iteration_stats`.
+struct StatRecord {
+  int64_t iteration = 0;
+  int64_t env_steps = 0;
+  std::string key;
+  double value = 0;
+};
+
+// A finished training episode, as handed to RecordIteration.
+struct EpisodeSummary {
+  int64_t episode = 0;    // index within the run (0, 1, 2, ... over all iterations)
+  int64_t env_steps = 0;  // run's env steps when the episode ended
+  double episode_return = 0;
+  int64_t length = 0;
+};
+
+// One row of `episodes`.
+struct EpisodeRecord {
+  int64_t iteration = 0;
+  int64_t episode = 0;
+  int64_t env_steps = 0;
+  double episode_return = 0;
+  int64_t length = 0;
+};
+
+// One row of `iterations`: the run's totals when an iteration was recorded.
+struct IterationRow {
+  int64_t iteration = 0;
+  int64_t env_steps = 0;
+  double wall_seconds = 0;
+  double cpu_seconds = 0;
+  double recorded = 0;  // unix seconds
+};
+
+// Everything one training iteration writes; RecordIteration stores it in one transaction.
+struct IterationRecord {
+  int64_t iteration = 0;     // 1-based: the number of iterations done after this one
+  int64_t env_steps = 0;     // the run's env steps after this iteration
+  double wall_seconds = 0;   // the run's total wall seconds so far
+  double cpu_seconds = 0;    // the run's total CPU seconds so far
+  std::optional<EvalSummary> eval;
+  std::vector<Stat> stats;
+  std::vector<EpisodeSummary> episodes;
+  std::string checkpoint_path;  // the checkpoint written after this iteration; empty = unchanged
+};
+
+// One row of `sweeps`.
+struct SweepRecord {
+  std::string name;
+  std::string file_path;
+  std::string spec;  // the sweep file's text
+  double created = 0;
+};
+
+// Which runs ListRuns returns; unset fields match everything.
+struct RunFilter {
+  std::optional<std::string> sweep;
+  std::optional<RunStatus> status;
+};
+
+// The outcome of AcquireLease.
+struct LeaseResult {
+  bool acquired = false;
+  bool took_over = false;  // acquired from a stale or dead holder
+  std::string holder;      // the previous or refusing holder, e.g. "host a pid 12 (heartbeat 3.0 s ago)"
+};
+
+// Options of Store::Open.
+struct StoreOptions {
+  double busy_timeout_seconds = 30;
+  // unix seconds; defaults to the real-time clock (tests inject a fake one)
+  std::function<double()> clock;
+};
+
+class Transaction;
+
+// One connection to a qwr database.
+class Store {
+ public:
+  // Opens or creates the database at `path`, migrating its schema forward. Throws
+  // core::RuntimeError naming the file if it is not a database, cannot be opened, or was written
+  // by a newer schema.
+  static Store Open(const std::string& path, StoreOptions options = {});
+
+  Store(Store&& other) noexcept;
+  Store& operator=(Store&& other) noexcept;
+  Store(const Store&) = delete;
+  Store& operator=(const Store&) = delete;
+  ~Store();
+
+  // The file this store was opened on.
+  const std::string& path() const { return path_; }
+
+  // The schema version stored in the file (PRAGMA user_version).
+  int UserVersion();
+
+  // Current time of the store's clock (unix seconds).
+  double Now() const;
+
+  // Inserts the run if its id is new (created = now if unset) and returns the stored row; an
+  // existing row is returned unchanged.
+  RunRecord UpsertRun(const RunRecord& run);
+
+  // The run with this id, if any.
+  std::optional<RunRecord> GetRun(const std::string& run_id);
+
+  // Runs matching the filter, ordered by run id.
+  std::vector<RunRecord> ListRuns(const RunFilter& filter = {});
+
+  // All runs, ordered by run id.
+  std::vector<RunRecord> Runs() { return ListRuns(); }
+
+  // Atomically takes the run's lease if it is free, already held by host+pid, its heartbeat is
+  // older than `stale_after_seconds`, or it is held on this same host by a pid that no longer
+  // exists; otherwise refuses and names the holder. Throws if the run does not exist.
+  LeaseResult AcquireLease(const std::string& run_id, const std::string& host, int64_t pid,
+                           double stale_after_seconds);
+
+  // Refreshes the heartbeat of a lease held by host+pid; false if the lease is not (or no
+  // longer) theirs.
+  bool Heartbeat(const std::string& run_id, const std::string& host, int64_t pid);
+
+  // Frees a lease held by host+pid; false if it was not theirs.
+  bool ReleaseLease(const std::string& run_id, const std::string& host, int64_t pid);
+
+  // Sets status and message; `started` is set the first time the status becomes running and
+  // `finished` whenever it becomes done, failed or diverged.
+  void SetStatus(const std::string& run_id, RunStatus status, const std::string& message = "");
+
+  // Sets the run's budget (a finished run is extended by raising its budget and resuming it).
+  void SetBudget(const std::string& run_id, int64_t budget_steps);
+
+  // Sets the run's provenance text.
+  void SetProvenance(const std::string& run_id, const std::string& provenance);
+
+  // Stores one iteration — its `iterations` row, eval row, stats, episodes — and updates the
+  // run's env_steps, iterations, wall and CPU seconds, heartbeat and checkpoint path, all in one
+  // transaction. Re-recording an iteration already stored leaves its rows unchanged.
+  void RecordIteration(const std::string& run_id, const IterationRecord& record);
+
+  // Removes every row of iterations after `iteration` (for a resume from an older checkpoint)
+  // and rolls the run's env_steps, iterations, wall and CPU seconds back to that iteration's.
+  void DeleteAfterIteration(const std::string& run_id, int64_t iteration);
+
+  // Reads for reports, ordered by their primary keys.
+  std::vector<EvalRecord> Evals(const std::string& run_id);
+  std::vector<StatRecord> IterationStats(const std::string& run_id);
+  std::vector<EpisodeRecord> Episodes(const std::string& run_id);
+  std::vector<IterationRow> Iterations(const std::string& run_id);
+
+  // Inserts a sweep (created = now if unset) or updates its file path and spec.
+  void UpsertSweep(const SweepRecord& sweep);
+
+  // The sweep with this name, if any.
+  std::optional<SweepRecord> GetSweep(const std::string& name);
+
+  // All sweeps, ordered by name.
+  std::vector<SweepRecord> Sweeps();
+
+  // Folds each shard database into this one, one transaction per shard. Child rows are inserted
+  // with INSERT OR IGNORE. A shard's run row replaces this database's row only if it is further
+  // along: more env_steps, or as many env_steps and done where this one is not; a run missing
+  // here is copied. Repeating a merge changes nothing. Throws core::RuntimeError naming the
+  // shard if it is missing, not a database, or of another schema version.
+  void Merge(const std::vector<std::string>& shard_paths);
+
+  // Writes <dir>/<table>.csv for every table: a header row, then the rows in primary-key order,
+  // RFC 4180 quoting, CRLF line ends; NULL is an empty field. Creates `dir` if needed.
+  void ExportCsv(const std::string& dir);
+
+  // The text of PRAGMA integrity_check ("ok" for a healthy file).
+  std::string IntegrityCheck();
+
+  // Row count of every table, by table name.
+  std::map<std::string, int64_t> TableCounts();
+
+  // The tables of the schema, in the order merges and exports handle them.
+  static const std::vector<std::string>& TableNames();
+
+ private:
+  friend class Transaction;
+  class Stmt;
+
+  Store(std::string path, StoreOptions options);
+  void Exec(const std::string& sql);
+  Stmt Prepare(const std::string& sql);
+  [[noreturn]] void Fail(const std::string& what) const;
+  void Migrate();
+  void MergeOne(const std::string& shard);
+  RunRecord ReadRun(Stmt& stmt);
+
+  std::string path_;
+  StoreOptions options_;
+  sqlite3* db_ = nullptr;
+  std::map<std::string, sqlite3_stmt*> cache_;  // prepared statements by SQL text
+};
+
+// A scoped write transaction (BEGIN IMMEDIATE); rolled back unless Commit() was called. Inside
+// an open transaction a nested Transaction joins it, and only the outermost one commits.
+class Transaction {
+ public:
+  explicit Transaction(Store& store);
+  Transaction(const Transaction&) = delete;
+  Transaction& operator=(const Transaction&) = delete;
+  ~Transaction();
+
+  // Commits (a no-op for a nested transaction).
+  void Commit();
+
+ private:
+  Store& store_;
+  bool outermost_ = false;
+  bool done_ = false;
+};
+
+}  // namespace qwr::db
+
+#endif  // QWR_DB_STORE_H_

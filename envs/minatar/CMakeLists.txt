@@ -1,0 +1,3 @@
+# qwr_envs_minatar: the five MinAtar games
+add_library(qwr_envs_minatar minatar_env.cc)
+target_link_libraries(qwr_envs_minatar PUBLIC qwr_envs)

@@ -1,0 +1,63 @@
+// The plain data a report is built from: runs with their evaluations and iteration statistics.
+// Independent of the database; db → ReportData is the loader's job (see builder.h for the use).
+#ifndef QWR_REPORTS_REPORT_DATA_H_
+#define QWR_REPORTS_REPORT_DATA_H_
+
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace qwr::reports {
+
+// One evaluation of a run's policy.
+struct EvalPoint {
+  int64_t env_steps = 0;      // training env steps when the evaluation ran
+  double mean_return = 0.0;   // mean return over the evaluation episodes
+  double std_return = 0.0;    // std of the return over the evaluation episodes
+  double wall_seconds = 0.0;  // wall-clock seconds since the run started
+};
+
+// One named scalar of one training iteration (e.g. "buffer_action_agreement").
+struct IterationStat {
+  int iteration = 0;
+  int64_t env_steps = 0;
+  std::string key;
+  double value = 0.0;
+};
+
+// One run: a (label, env, seed) cell with its outcome.
+struct RunRecord {
+  std::string run_id;
+  std::string algo;    // registry name, e.g. "qwr", "awr", "random"
+  std::string label;   // the name shown in the report, e.g. "QWR-LSE" (empty: algo is used)
+  std::string preset;  // e.g. "paper"
+  std::string env;     // e.g. "Hopper"
+  std::string suite;   // "mujoco", "minatar", "toy", ...
+  uint64_t seed = 0;
+  std::string status;   // pending/running/done/failed/diverged/interrupted
+  std::string message;  // the failure or divergence message, if any
+  std::string settings;  // the fully resolved settings as text
+  // provenance as name → value, e.g. core::Provenance::Items() ("code_version", "mujoco_version")
+  std::vector<std::pair<std::string, std::string>> provenance;
+  double wall_seconds = 0.0;
+  double cpu_seconds = 0.0;
+  int64_t budget = 0;  // env-step budget of the run
+  std::vector<EvalPoint> evals;                 // in increasing env_steps
+  std::vector<IterationStat> iteration_stats;  // in increasing iteration
+};
+
+// Everything a report needs.
+struct ReportData {
+  std::string sweep;  // sweep name (empty: all runs of the database)
+  std::vector<RunRecord> runs;
+};
+
+// The label of a run: `label`, or `algo` when the label is empty.
+inline const std::string& LabelOf(const RunRecord& run) {
+  return run.label.empty() ? run.algo : run.label;
+}
+
+}  // namespace qwr::reports
+
+#endif  // QWR_REPORTS_REPORT_DATA_H_

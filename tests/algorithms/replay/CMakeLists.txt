@@ -1,0 +1,1 @@
+qwr_test(replay_tests SOURCES replay_buffer_test.cc td_lambda_test.cc LIBS qwr_replay)

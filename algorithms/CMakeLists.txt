@@ -4,3 +4,7 @@ foreach(dir nn replay)
     add_subdirectory(${dir})
   endif()
 endforeach()
+
+add_library(qwr_algorithms registry.cc random/random_agent.cc qwr/settings.cc awr/settings.cc)
+target_include_directories(qwr_algorithms PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(qwr_algorithms PUBLIC qwr_core qwr_replay)

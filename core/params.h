@@ -4,6 +4,7 @@
 #ifndef QWR_CORE_PARAMS_H_
 #define QWR_CORE_PARAMS_H_
 
+#include <cstdint>
 #include <functional>
 #include <map>
 #include <string>
@@ -39,12 +40,26 @@ struct ParamInfo {
   std::string doc;
 };
 
-// A named set of overrides, optionally with extra values per environment.
+// A named set of overrides, optionally with extra values per environment or suite.
 struct Preset {
   std::string name;
   std::string doc;
   Overrides values;
-  std::map<std::string, Overrides> per_env;  // env name -> overrides applied after `values`
+  // env name or suite name ("mujoco", "minatar", "toy") -> overrides applied after `values`;
+  // the suite's come first, then the env's
+  std::map<std::string, Overrides> per_env;
+  int64_t budget_steps = 100000;  // the preset's default budget (never part of the run id)
+
+  // `values`, then the suite's, then the env's overrides
+  Overrides For(const std::string& env, const std::string& suite) const {
+    Overrides out = values;
+    for (const std::string& key : {suite, env}) {
+      if (auto it = per_env.find(key); it != per_env.end()) {
+        out.insert(out.end(), it->second.begin(), it->second.end());
+      }
+    }
+    return out;
+  }
 };
 
 template <typename S>

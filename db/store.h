@@ -56,7 +56,7 @@ struct RunRecord {
   std::string settings;  // canonical resolved key=value text (ParamSpec::Canonical)
   int64_t budget_steps = 0;
   RunStatus status = RunStatus::kPending;
-  std::string message;  // why it failed / diverged / was interrupted
+  std::string message;     // why it failed / diverged / was interrupted
   int64_t env_steps = 0;   // env steps done, as of the last recorded iteration
   int64_t iterations = 0;  // iterations done, as of the last recorded iteration
   std::string lease_host;  // empty when no process holds the run
@@ -132,10 +132,10 @@ struct IterationRow {
 
 // Everything one training iteration writes; RecordIteration stores it in one transaction.
 struct IterationRecord {
-  int64_t iteration = 0;     // 1-based: the number of iterations done after this one
-  int64_t env_steps = 0;     // the run's env steps after this iteration
-  double wall_seconds = 0;   // the run's total wall seconds so far
-  double cpu_seconds = 0;    // the run's total CPU seconds so far
+  int64_t iteration = 0;    // 1-based: the number of iterations done after this one
+  int64_t env_steps = 0;    // the run's env steps after this iteration
+  double wall_seconds = 0;  // the run's total wall seconds so far
+  double cpu_seconds = 0;   // the run's total CPU seconds so far
   std::optional<EvalSummary> eval;
   std::vector<Stat> stats;
   std::vector<EpisodeSummary> episodes;
@@ -160,7 +160,8 @@ struct RunFilter {
 struct LeaseResult {
   bool acquired = false;
   bool took_over = false;  // acquired from a stale or dead holder
-  std::string holder;      // the previous or refusing holder, e.g. "host a pid 12 (heartbeat 3.0 s ago)"
+  std::string
+      holder;  // the previous or refusing holder, e.g. "host a pid 12 (heartbeat 3.0 s ago)"
 };
 
 // Options of Store::Open.

@@ -1,1 +1,3 @@
-# filled in by its issue
+add_library(qwr_harness experiment.cc)
+target_include_directories(qwr_harness PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(qwr_harness PUBLIC qwr_core qwr_envs qwr_algorithms)

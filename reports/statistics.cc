@@ -294,14 +294,11 @@ std::vector<double> ResampleCurve(std::span<const double> x, std::span<const dou
   if (x.size() != y.size()) throw core::UsageError("ResampleCurve: x and y differ in length");
   std::vector<double> out(grid.size(), kNaN);
   if (x.empty()) return out;
-  size_t j = 0;
   for (size_t i = 0; i < grid.size(); ++i) {
     const double g = grid[i];
     if (g < x.front() || g > x.back()) continue;
     // j: the last index with x[j] <= g
-    while (j + 1 < x.size() && x[j + 1] <= g) ++j;
-    if (j > 0 && x[j] > g) j = 0;
-    while (j + 1 < x.size() && x[j + 1] <= g) ++j;
+    const size_t j = static_cast<size_t>(std::upper_bound(x.begin(), x.end(), g) - x.begin()) - 1;
     if (x[j] == g || j + 1 == x.size()) {
       out[i] = y[j];
     } else {

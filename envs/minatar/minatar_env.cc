@@ -8,8 +8,11 @@
 namespace qwr::envs {
 
 MinAtarEnv::MinAtarEnv(std::string name, int channels, MinAtarOptions options, int time_limit)
-    : Env(EnvSpec{std::move(name), "minatar", {channels, kMinAtarGrid, kMinAtarGrid},
-                  core::ActionSpace::Discrete(kMinAtarActions), time_limit}),
+    : Env(EnvSpec{std::move(name),
+                  "minatar",
+                  {channels, kMinAtarGrid, kMinAtarGrid},
+                  core::ActionSpace::Discrete(kMinAtarActions),
+                  time_limit}),
       options_(options) {}
 
 void MinAtarEnv::Redraw() {

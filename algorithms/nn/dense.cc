@@ -1,0 +1,67 @@
+#include "algorithms/nn/dense.h"
+
+#include <cmath>
+
+namespace qwr::nn {
+
+template <typename T>
+void FillUniform(Eigen::Ref<Mat<T>> values, double limit, core::Rng& rng) {
+  for (Eigen::Index j = 0; j < values.cols(); ++j) {
+    for (Eigen::Index i = 0; i < values.rows(); ++i) {
+      values(i, j) = static_cast<T>(rng.Uniform(-limit, limit));
+    }
+  }
+}
+
+template <typename T>
+Dense<T>::Dense(int in, int out)
+    : w_(Mat<T>::Zero(out, in)),
+      dw_(Mat<T>::Zero(out, in)),
+      b_(Vec<T>::Zero(out)),
+      db_(Vec<T>::Zero(out)) {}
+
+template <typename T>
+void Dense<T>::Init(InitScheme scheme, core::Rng& rng) {
+  const double fan_in = in(), fan_out = out();
+  const double limit = scheme == InitScheme::kGlorotUniform ? std::sqrt(6.0 / (fan_in + fan_out))
+                                                            : std::sqrt(6.0 / fan_in);
+  InitUniform(limit, rng);
+}
+
+template <typename T>
+void Dense<T>::InitUniform(double limit, core::Rng& rng) {
+  FillUniform<T>(w_, limit, rng);
+  b_.setZero();
+}
+
+template <typename T>
+const Mat<T>& Dense<T>::Forward(const ConstRef<T>& x) {
+  y_.resize(w_.rows(), x.cols());
+  y_.noalias() = w_ * x;
+  y_.colwise() += b_;
+  return y_;
+}
+
+template <typename T>
+const Mat<T>& Dense<T>::Backward(const ConstRef<T>& x, const ConstRef<T>& dy, bool need_dx) {
+  dw_.noalias() = dy * x.transpose();
+  db_.noalias() = dy.rowwise().sum();
+  if (need_dx) {
+    dx_.resize(w_.cols(), dy.cols());
+    dx_.noalias() = w_.transpose() * dy;
+  }
+  return dx_;
+}
+
+template <typename T>
+void Dense<T>::AppendParams(ParamList<T>& out) {
+  out.push_back(ViewOf<T>(w_, dw_));
+  out.push_back(ViewOf<T>(b_, db_));
+}
+
+template void FillUniform<float>(Eigen::Ref<Mat<float>>, double, core::Rng&);
+template void FillUniform<double>(Eigen::Ref<Mat<double>>, double, core::Rng&);
+template class Dense<float>;
+template class Dense<double>;
+
+}  // namespace qwr::nn

@@ -1,0 +1,103 @@
+#include "algorithms/registry.h"
+
+#include <functional>
+
+#include "algorithms/random/random_agent.h"
+#include "core/strings.h"
+
+namespace qwr::algorithms {
+namespace {
+
+// One registered algorithm, its settings type erased.
+struct Entry {
+  std::string name;
+  std::string doc;
+  std::function<std::vector<core::ParamInfo>()> describe;
+  const std::vector<core::Preset>* presets;
+  // canonical settings text of defaults + overrides
+  std::function<std::string(const core::Overrides&)> resolve;
+  std::function<std::unique_ptr<Agent>(const std::string&, const core::Spaces&, uint64_t)> make;
+};
+
+template <typename S, typename A>
+Entry MakeEntry(std::string name, std::string doc, const core::ParamSpec<S>& spec,
+                const std::vector<core::Preset>& presets) {
+  auto parse = [&spec](const core::Overrides& overrides) {
+    S s{};
+    spec.Apply(s, overrides);
+    return s;
+  };
+  return {std::move(name),
+          std::move(doc),
+          [&spec] { return spec.Describe(); },
+          &presets,
+          [&spec, parse](const core::Overrides& o) { return spec.Canonical(parse(o)); },
+          [parse](const std::string& settings, const core::Spaces& spaces, uint64_t seed) {
+            return std::unique_ptr<Agent>(
+                std::make_unique<A>(parse(ParseCanonical(settings)), spaces, seed));
+          }};
+}
+
+const std::vector<Entry>& Entries() {
+  // one line per algorithm; the order is the order `qwr algos` prints
+  static const std::vector<Entry> entries = {
+      MakeEntry<random::RandomSettings, random::RandomAgent>(
+          "random", "uniform random actions (baseline and behaviour policy)",
+          random::RandomSpec(), random::RandomPresets()),
+  };
+  return entries;
+}
+
+const Entry& Find(const std::string& name) {
+  for (const auto& e : Entries()) {
+    if (e.name == name) return e;
+  }
+  core::ThrowUnknown("algorithm", name, AlgoNames());
+}
+
+}  // namespace
+
+std::vector<std::string> AlgoNames() {
+  std::vector<std::string> names;
+  for (const auto& e : Entries()) names.push_back(e.name);
+  return names;
+}
+
+AlgoDescription DescribeAlgo(const std::string& name) {
+  const Entry& e = Find(name);
+  return {e.name, e.doc, e.describe(), *e.presets};
+}
+
+AlgoConfig Resolve(const std::string& algo, const std::string& preset, const std::string& env,
+                   const std::string& suite, const core::Overrides& overrides) {
+  const Entry& e = Find(algo);
+  const core::Preset* found = nullptr;
+  std::vector<std::string> names;
+  for (const auto& p : *e.presets) {
+    names.push_back(p.name);
+    if (p.name == preset) found = &p;
+  }
+  if (!found) core::ThrowUnknown("preset of " + algo, preset, names);
+  core::Overrides all = found->For(env, suite);
+  all.insert(all.end(), overrides.begin(), overrides.end());
+  return {algo, preset, env, suite, e.resolve(all), found->budget_steps};
+}
+
+std::unique_ptr<Agent> MakeAgent(const AlgoConfig& config, const core::Spaces& spaces,
+                                 uint64_t seed) {
+  return Find(config.algo).make(config.settings, spaces, seed);
+}
+
+core::Overrides ParseCanonical(const std::string& settings) {
+  core::Overrides out;
+  size_t start = 0;
+  while (start < settings.size()) {
+    size_t end = settings.find('\n', start);
+    if (end == std::string::npos) end = settings.size();
+    if (end > start) out.push_back(core::ParseAssignment(settings.substr(start, end - start)));
+    start = end + 1;
+  }
+  return out;
+}
+
+}  // namespace qwr::algorithms

@@ -1,0 +1,48 @@
+#include "envs/mujoco/hopper.h"
+
+#include <algorithm>
+
+namespace qwr::envs {
+
+Hopper::Hopper()
+    : MujocoEnv(
+          EnvSpec{"Hopper",
+                  "mujoco",
+                  {11},
+                  core::ActionSpace::Box(std::vector<double>(3, -1.0), std::vector<double>(3, 1.0)),
+                  /*time_limit=*/1000},
+          MujocoConfig{"hopper.xml", /*frame_skip=*/4, kResetNoiseScale, ResetNoise::kUniform,
+                       /*rne_post_constraint=*/false}) {}
+
+bool Hopper::IsHealthy() const {
+  const double z = data_->qpos[1];
+  const double angle = data_->qpos[2];
+  // state_vector()[2:] = qpos[2:] followed by qvel; comparisons are false for NaN
+  const auto in_range = [](double v) { return kHealthyStateMin < v && v < kHealthyStateMax; };
+  const bool healthy_state = std::all_of(data_->qpos + 2, data_->qpos + model_->nq, in_range) &&
+                             std::all_of(data_->qvel, data_->qvel + model_->nv, in_range);
+  const bool healthy_z = kHealthyZMin < z;
+  const bool healthy_angle = kHealthyAngleMin < angle && angle < kHealthyAngleMax;
+  return healthy_state && healthy_z && healthy_angle;
+}
+
+std::pair<double, bool> Hopper::StepImpl(std::span<const double> action) {
+  const double x_before = data_->qpos[0];
+  Simulate(action);
+  const double x_after = data_->qpos[0];
+  const double forward_reward = kForwardRewardWeight * (x_after - x_before) / dt();
+  // gym v4: healthy_reward = float(is_healthy or terminate_when_unhealthy) * 1.0, always paid
+  const double ctrl_cost = kCtrlCostWeight * SquaredNorm(action);
+  WriteObs();
+  return {forward_reward + kHealthyReward - ctrl_cost, !IsHealthy()};
+}
+
+void Hopper::WriteObs() {
+  double* out = obs_.data();
+  out = std::copy(data_->qpos + 1, data_->qpos + model_->nq, out);
+  for (int i = 0; i < model_->nv; ++i) {
+    *out++ = std::clamp(data_->qvel[i], -kVelocityClip, kVelocityClip);
+  }
+}
+
+}  // namespace qwr::envs

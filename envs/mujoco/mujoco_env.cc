@@ -1,0 +1,133 @@
+#include "envs/mujoco/mujoco_env.h"
+
+#include <cstdlib>
+#include <filesystem>
+#include <utility>
+
+#include "core/error.h"
+#include "core/serialize.h"
+
+#ifndef QWR_MUJOCO_MODELS_DIR
+#error "QWR_MUJOCO_MODELS_DIR must name the source tree's envs/mujoco/models"
+#endif
+
+namespace qwr::envs {
+
+std::string FindModelFile(std::string_view file) {
+  std::vector<std::string> dirs;
+  if (const char* env = std::getenv("QWR_MODELS_DIR"); env != nullptr && *env != '\0') {
+    dirs.emplace_back(env);
+  }
+  dirs.emplace_back(QWR_MUJOCO_MODELS_DIR);
+  std::string tried;
+  for (const std::string& dir : dirs) {
+    const std::filesystem::path path = std::filesystem::path(dir) / file;
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(path, ec)) return path.string();
+    tried += (tried.empty() ? "" : ", ") + path.string();
+  }
+  throw core::RuntimeError("MuJoCo model '" + std::string(file) + "' not found; tried " + tried +
+                           " (set QWR_MODELS_DIR to the folder holding the models)");
+}
+
+MujocoEnv::MujocoEnv(EnvSpec spec, MujocoConfig config)
+    : Env(std::move(spec)), config_(std::move(config)) {
+  const std::string path = FindModelFile(config_.model_file);
+  char error[1000] = "";
+  model_ = mj_loadXML(path.c_str(), nullptr, error, sizeof(error));
+  if (model_ == nullptr) {
+    throw core::RuntimeError("cannot load MuJoCo model " + path + ": " + error);
+  }
+  data_ = mj_makeData(model_);
+  dt_ = model_->opt.timestep * config_.frame_skip;
+
+  // the action space of the spec must be the model's actuator ctrlrange
+  const core::ActionSpace& action = this->spec().action;
+  bool agrees = action.size() == model_->nu;
+  for (int i = 0; agrees && i < model_->nu; ++i) {
+    agrees = model_->actuator_ctrllimited[i] &&
+             model_->actuator_ctrlrange[2 * i] == action.low[i] &&
+             model_->actuator_ctrlrange[2 * i + 1] == action.high[i];
+  }
+  if (!agrees) {
+    mj_deleteData(data_);
+    mj_deleteModel(model_);
+    throw core::RuntimeError(path + ": actuators disagree with the action space " +
+                             action.ToString() + " of " + this->spec().name);
+  }
+}
+
+MujocoEnv::~MujocoEnv() {
+  mj_deleteData(data_);
+  mj_deleteModel(model_);
+}
+
+void MujocoEnv::Simulate(std::span<const double> action) {
+  mju_copy(data_->ctrl, action.data(), model_->nu);
+  for (int i = 0; i < config_.frame_skip; ++i) mj_step(model_, data_);
+  // gym v4 (mujoco_env.py, _step_mujoco_simulation) calls this after the steps
+  if (config_.rne_post_constraint) mj_rnePostConstraint(model_, data_);
+}
+
+void MujocoEnv::ResetImpl(uint64_t seed) {
+  mj_resetData(model_, data_);
+  // gym reset_model: qpos0 + noise (nq draws), then zero qvel + noise (nv draws)
+  core::Rng rng(seed);
+  const double s = config_.reset_noise_scale;
+  for (int i = 0; i < model_->nq; ++i) data_->qpos[i] = model_->qpos0[i] + rng.Uniform(-s, s);
+  for (int i = 0; i < model_->nv; ++i) {
+    data_->qvel[i] =
+        config_.reset_noise == ResetNoise::kUniform ? rng.Uniform(-s, s) : s * rng.Normal();
+  }
+  // gym set_state runs mj_forward (which leaves cfrc_ext unfilled)
+  mj_forward(model_, data_);
+  AfterReset();
+  WriteObs();
+}
+
+void MujocoEnv::SaveImpl(core::Writer& out) const {
+  out.Tag("mujoco");
+  out.F64(data_->time);
+  const auto array = [&out](const mjtNum* values, int n) {
+    out.Array(std::span<const mjtNum>(values, n));
+  };
+  array(data_->qpos, model_->nq);
+  array(data_->qvel, model_->nv);
+  array(data_->act, model_->na);
+  array(data_->qacc_warmstart, model_->nv);
+  array(data_->ctrl, model_->nu);
+  array(data_->qfrc_applied, model_->nv);
+  array(data_->xfrc_applied, 6 * model_->nbody);
+  array(data_->mocap_pos, 3 * model_->nmocap);
+  array(data_->mocap_quat, 4 * model_->nmocap);
+  SaveExtra(out);
+}
+
+void MujocoEnv::LoadImpl(core::Reader& in) {
+  in.Tag("mujoco");
+  mj_resetData(model_, data_);
+  data_->time = in.F64();
+  const auto array = [&in](mjtNum* values, int n) { in.ArrayInto(std::span<mjtNum>(values, n)); };
+  array(data_->qpos, model_->nq);
+  array(data_->qvel, model_->nv);
+  array(data_->act, model_->na);
+  array(data_->qacc_warmstart, model_->nv);
+  array(data_->ctrl, model_->nu);
+  array(data_->qfrc_applied, model_->nv);
+  array(data_->xfrc_applied, 6 * model_->nbody);
+  array(data_->mocap_pos, 3 * model_->nmocap);
+  array(data_->mocap_quat, 4 * model_->nmocap);
+  // make the derived quantities current without disturbing the solver's warm start
+  std::vector<mjtNum> warmstart(data_->qacc_warmstart, data_->qacc_warmstart + model_->nv);
+  mj_forward(model_, data_);
+  mju_copy(data_->qacc_warmstart, warmstart.data(), model_->nv);
+  LoadExtra(in);
+}
+
+double SquaredNorm(std::span<const double> v) {
+  double sum = 0.0;
+  for (double x : v) sum += x * x;
+  return sum;
+}
+
+}  // namespace qwr::envs

@@ -1,0 +1,90 @@
+// The base of the MuJoCo locomotion environments (Gym v4 semantics): model loading, frame skip,
+// seeded reset noise and exact mid-episode save/load of the simulator state.
+//
+// Models are MJCF files found at run time: first in $QWR_MODELS_DIR, then in the source tree's
+// envs/mujoco/models (baked in at compile time).
+#ifndef QWR_ENVS_MUJOCO_MUJOCO_ENV_H_
+#define QWR_ENVS_MUJOCO_MUJOCO_ENV_H_
+
+#include <mujoco/mujoco.h>
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/rng.h"
+#include "envs/env.h"
+
+namespace qwr::envs {
+
+// How a MujocoEnv perturbs qpos0 / zero qvel at reset (Gym's reset_noise_scale).
+enum class ResetNoise {
+  kUniform,             // qpos += U(-s, s), qvel += U(-s, s)   (Hopper, Walker2d, Humanoid)
+  kUniformPosNormalVel  // qpos += U(-s, s), qvel += s * N(0, 1) (HalfCheetah)
+};
+
+// What a concrete environment tells the base.
+struct MujocoConfig {
+  std::string model_file;  // file name inside the models directory, e.g. "hopper.xml"
+  int frame_skip = 1;      // mj_step calls per env step
+  double reset_noise_scale = 0.0;
+  ResetNoise reset_noise = ResetNoise::kUniform;
+  bool rne_post_constraint = false;  // fill cacc / cfrc_int / cfrc_ext after each step
+};
+
+// The directories searched for `file`, in order, and the first existing path; RuntimeError
+// naming every path tried when none exists.
+std::string FindModelFile(std::string_view file);
+
+class MujocoEnv : public Env {
+ public:
+  ~MujocoEnv() override;
+  MujocoEnv(const MujocoEnv&) = delete;
+  MujocoEnv& operator=(const MujocoEnv&) = delete;
+
+  // The compiled model (for tests and benchmarks).
+  const mjModel* model() const { return model_; }
+  // The simulator data; tests may set a state here (then call mj_forward).
+  mjData* data() { return data_; }
+  const mjData* data() const { return data_; }
+  // mj_step calls per env step.
+  int frame_skip() const { return config_.frame_skip; }
+  // Seconds per env step: timestep x frame_skip.
+  double dt() const { return dt_; }
+
+ protected:
+  // Loads the model; RuntimeError if it is missing, fails to compile, or its actuators disagree
+  // with the action space of `spec`.
+  MujocoEnv(EnvSpec spec, MujocoConfig config);
+
+  // Writes the observation of the current simulator state into obs_.
+  virtual void WriteObs() = 0;
+  // Called after the reset state is set and mj_forward has run (e.g. to record the first x).
+  virtual void AfterReset() {}
+  // The environment's own state beyond the simulator's (e.g. the previous centre of mass).
+  virtual void SaveExtra(core::Writer& out) const {}
+  virtual void LoadExtra(core::Reader& in) {}
+
+  // data->ctrl = action, then frame_skip x mj_step (and mj_rnePostConstraint if configured).
+  void Simulate(std::span<const double> action);
+
+  void ResetImpl(uint64_t seed) final;
+  void SaveImpl(core::Writer& out) const final;
+  void LoadImpl(core::Reader& in) final;
+
+  mjModel* model_ = nullptr;
+  mjData* data_ = nullptr;
+
+ private:
+  MujocoConfig config_;
+  double dt_ = 0.0;
+};
+
+// Sum of squares of `v`.
+double SquaredNorm(std::span<const double> v);
+
+}  // namespace qwr::envs
+
+#endif  // QWR_ENVS_MUJOCO_MUJOCO_ENV_H_

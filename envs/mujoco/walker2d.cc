@@ -1,0 +1,44 @@
+#include "envs/mujoco/walker2d.h"
+
+#include <algorithm>
+
+namespace qwr::envs {
+
+Walker2d::Walker2d()
+    : MujocoEnv(
+          EnvSpec{"Walker2d",
+                  "mujoco",
+                  {17},
+                  core::ActionSpace::Box(std::vector<double>(6, -1.0), std::vector<double>(6, 1.0)),
+                  /*time_limit=*/1000},
+          MujocoConfig{"walker2d.xml", /*frame_skip=*/4, kResetNoiseScale, ResetNoise::kUniform,
+                       /*rne_post_constraint=*/false}) {}
+
+bool Walker2d::IsHealthy() const {
+  const double z = data_->qpos[1];
+  const double angle = data_->qpos[2];
+  const bool healthy_z = kHealthyZMin < z && z < kHealthyZMax;
+  const bool healthy_angle = kHealthyAngleMin < angle && angle < kHealthyAngleMax;
+  return healthy_z && healthy_angle;
+}
+
+std::pair<double, bool> Walker2d::StepImpl(std::span<const double> action) {
+  const double x_before = data_->qpos[0];
+  Simulate(action);
+  const double x_after = data_->qpos[0];
+  const double forward_reward = kForwardRewardWeight * (x_after - x_before) / dt();
+  // gym v4: healthy_reward = float(is_healthy or terminate_when_unhealthy) * 1.0, always paid
+  const double ctrl_cost = kCtrlCostWeight * SquaredNorm(action);
+  WriteObs();
+  return {forward_reward + kHealthyReward - ctrl_cost, !IsHealthy()};
+}
+
+void Walker2d::WriteObs() {
+  double* out = obs_.data();
+  out = std::copy(data_->qpos + 1, data_->qpos + model_->nq, out);
+  for (int i = 0; i < model_->nv; ++i) {
+    *out++ = std::clamp(data_->qvel[i], -kVelocityClip, kVelocityClip);
+  }
+}
+
+}  // namespace qwr::envs

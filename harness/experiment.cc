@@ -1,0 +1,159 @@
+#include "harness/experiment.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+namespace qwr::harness {
+namespace {
+
+double Seconds(std::chrono::steady_clock::time_point since) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
+}
+
+}  // namespace
+
+Experiment::Experiment(std::unique_ptr<envs::Env> env, std::unique_ptr<envs::Env> eval_env,
+                       std::unique_ptr<algorithms::Agent> agent, ExperimentOptions options)
+    : env_(std::move(env)),
+      eval_env_(std::move(eval_env)),
+      agent_(std::move(agent)),
+      options_(options),
+      buffer_(env_->spec().spaces().obs_size(), env_->spec().action.size(),
+              agent_->dist_param_size(), agent_->schedule().capacity),
+      env_rng_(core::Rng::Derive(options.seed, "env")) {
+  // the same evaluation starts after every iteration, from a stream of their own
+  core::Rng eval_rng = core::Rng::Derive(options.seed, "eval");
+  for (int i = 0; i < options_.eval_episodes; ++i) eval_seeds_.push_back(eval_rng.NextU64());
+  action_.resize(env_->spec().action.size());
+  clipped_.resize(action_.size());
+  dist_.resize(agent_->dist_param_size());
+}
+
+void Experiment::StartEpisode() {
+  env_->Reset(env_rng_.NextU64());
+  episode_open_ = true;
+  episode_return_ = 0;
+  episode_length_ = 0;
+}
+
+void Experiment::Collect(int steps, IterationResult& result) {
+  const core::ActionSpace& space = env_->spec().action;
+  for (int i = 0; i < steps; ++i) {
+    if (!episode_open_) StartEpisode();
+    const std::span<const double> obs = env_->obs();
+    agent_->Act(obs, algorithms::ActMode::kExplore, action_, dist_);
+    // the buffer stores the action as sampled; the env receives it clipped to the box
+    for (size_t d = 0; d < action_.size(); ++d) {
+      clipped_[d] = space.discrete() ? action_[d]
+                                     : std::clamp(action_[d], space.low[d], space.high[d]);
+    }
+    scratch_obs_.assign(obs.begin(), obs.end());
+    // the env overwrites its observation when stepping; the buffer needs the one acted on
+    const envs::StepResult step = env_->Step(clipped_);
+    ++env_steps_;
+    episode_return_ += step.reward;
+    ++episode_length_;
+    buffer_.AddStep(scratch_obs_, dist_, action_, step.reward, step.terminated, step.truncated);
+    if (step.terminated || step.truncated) {
+      if (step.truncated) {
+        // V(s_last) needs μ at the final observation; the deterministic mode consumes no
+        // randomness
+        agent_->Act(step.obs, algorithms::ActMode::kDeterministic, action_, dist_);
+        buffer_.AddFinal(step.obs, dist_);
+      }
+      result.episodes.push_back({episode_return_, episode_length_, env_steps_, step.truncated});
+      episode_open_ = false;
+    }
+  }
+  if (episode_open_) buffer_.SetOpenTail(env_->obs());
+}
+
+EvalResult Experiment::Evaluate(int episodes) {
+  EvalResult out;
+  std::vector<double> returns;
+  std::vector<double> action(action_.size());
+  std::vector<float> dist(dist_.size());
+  std::vector<double> clipped(action_.size());
+  const core::ActionSpace& space = eval_env_->spec().action;
+  for (int e = 0; e < episodes; ++e) {
+    std::span<const double> obs = eval_env_->Reset(eval_seeds_[e % eval_seeds_.size()]);
+    double ret = 0;
+    while (true) {
+      agent_->Act(obs, algorithms::ActMode::kDeterministic, action, dist);
+      for (size_t d = 0; d < action.size(); ++d) {
+        clipped[d] =
+            space.discrete() ? action[d] : std::clamp(action[d], space.low[d], space.high[d]);
+      }
+      const envs::StepResult step = eval_env_->Step(clipped);
+      ret += step.reward;
+      obs = step.obs;
+      if (step.terminated || step.truncated) break;
+    }
+    returns.push_back(ret);
+  }
+  double sum = 0, sq = 0;
+  for (double r : returns) sum += r;
+  out.episodes = static_cast<int>(returns.size());
+  out.mean_return = out.episodes ? sum / out.episodes : 0.0;
+  for (double r : returns) sq += (r - out.mean_return) * (r - out.mean_return);
+  // population std over the evaluation episodes
+  out.std_return = out.episodes ? std::sqrt(sq / out.episodes) : 0.0;
+  return out;
+}
+
+IterationResult Experiment::RunIteration() {
+  if (Done()) throw std::logic_error("Experiment: budget already reached");
+  IterationResult result;
+  result.iteration = iteration_;
+  const int steps = static_cast<int>(std::min<int64_t>(agent_->schedule().steps_per_iteration,
+                                                       options_.budget_steps - env_steps_));
+  auto t0 = std::chrono::steady_clock::now();
+  Collect(steps, result);
+  result.collect_seconds = Seconds(t0);
+
+  t0 = std::chrono::steady_clock::now();
+  result.stats = agent_->Train(buffer_, iteration_);
+  buffer_.EndIteration();
+  result.train_seconds = Seconds(t0);
+
+  t0 = std::chrono::steady_clock::now();
+  result.eval = Evaluate(options_.eval_episodes);
+  result.eval_seconds = Seconds(t0);
+
+  ++iteration_;
+  result.env_steps = env_steps_;
+  result.stats.emplace_back("time/collect_seconds", result.collect_seconds);
+  result.stats.emplace_back("time/train_seconds", result.train_seconds);
+  result.stats.emplace_back("time/eval_seconds", result.eval_seconds);
+  return result;
+}
+
+void Experiment::Save(core::Writer& out) const {
+  out.Tag("experiment");
+  out.I64(iteration_);
+  out.I64(env_steps_);
+  out.U8(episode_open_);
+  out.F64(episode_return_);
+  out.I64(episode_length_);
+  env_rng_.Save(out);
+  env_->SaveState(out);
+  buffer_.Save(out);
+  agent_->Save(out);
+}
+
+void Experiment::Load(core::Reader& in) {
+  in.Tag("experiment");
+  iteration_ = static_cast<int>(in.I64());
+  env_steps_ = in.I64();
+  episode_open_ = in.U8() != 0;
+  episode_return_ = in.F64();
+  episode_length_ = static_cast<int>(in.I64());
+  env_rng_.Load(in);
+  env_->LoadState(in);
+  buffer_.Load(in);
+  agent_->Load(in);
+}
+
+}  // namespace qwr::harness

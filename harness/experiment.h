@@ -1,0 +1,90 @@
+// The experiment loop shared by every agent: collect the iteration's env steps with the
+// exploring policy (recording μ), train, evaluate the deterministic policy on separate
+// evaluation episodes. Storage, resume and the CLI sit on top of it (harness/run.h).
+#ifndef QWR_HARNESS_EXPERIMENT_H_
+#define QWR_HARNESS_EXPERIMENT_H_
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "algorithms/agent.h"
+#include "algorithms/replay/replay_buffer.h"
+#include "core/rng.h"
+#include "envs/env.h"
+
+namespace qwr::harness {
+
+struct ExperimentOptions {
+  uint64_t seed = 0;
+  int64_t budget_steps = 100000;  // training env steps; evaluation steps do not count
+  int eval_episodes = 10;         // deterministic-policy episodes after every iteration
+};
+
+struct EpisodeRecord {
+  double ret = 0;
+  int length = 0;
+  int64_t end_env_steps = 0;  // training env steps when the episode ended
+  bool truncated = false;
+};
+
+struct EvalResult {
+  double mean_return = 0, std_return = 0;
+  int episodes = 0;
+};
+
+struct IterationResult {
+  int iteration = 0;       // 0-based index of the iteration just finished
+  int64_t env_steps = 0;   // training env steps after it
+  EvalResult eval;
+  std::vector<EpisodeRecord> episodes;  // training episodes that ended in this iteration
+  algorithms::IterationStats stats;     // the agent's diagnostics plus time split
+  double collect_seconds = 0, train_seconds = 0, eval_seconds = 0;
+};
+
+class Experiment {
+ public:
+  // `env` and `eval_env` are two instances of the same environment.
+  Experiment(std::unique_ptr<envs::Env> env, std::unique_ptr<envs::Env> eval_env,
+             std::unique_ptr<algorithms::Agent> agent, ExperimentOptions options);
+
+  bool Done() const { return env_steps_ >= options_.budget_steps; }
+  // One whole iteration; requires !Done().
+  IterationResult RunIteration();
+  // The deterministic policy on the fixed evaluation episodes (no state changes).
+  EvalResult Evaluate(int episodes);
+
+  // Exact state: counters, the open episode, every Rng, the agent, the buffer, the env.
+  void Save(core::Writer& out) const;
+  void Load(core::Reader& in);
+
+  void set_budget(int64_t budget_steps) { options_.budget_steps = budget_steps; }
+  int iteration() const { return iteration_; }
+  int64_t env_steps() const { return env_steps_; }
+  const algorithms::Agent& agent() const { return *agent_; }
+  algorithms::Agent& agent() { return *agent_; }
+  const algorithms::replay::ReplayBuffer& buffer() const { return buffer_; }
+
+ private:
+  void Collect(int steps, IterationResult& result);
+  void StartEpisode();
+
+  std::unique_ptr<envs::Env> env_, eval_env_;
+  std::unique_ptr<algorithms::Agent> agent_;
+  ExperimentOptions options_;
+  algorithms::replay::ReplayBuffer buffer_;
+  core::Rng env_rng_;
+  std::vector<uint64_t> eval_seeds_;
+  int iteration_ = 0;
+  int64_t env_steps_ = 0;
+  bool episode_open_ = false;
+  double episode_return_ = 0;
+  int episode_length_ = 0;
+  // scratch, sized once
+  std::vector<double> action_, clipped_, scratch_obs_;
+  std::vector<float> dist_;
+};
+
+}  // namespace qwr::harness
+
+#endif  // QWR_HARNESS_EXPERIMENT_H_

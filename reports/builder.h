@@ -1,0 +1,65 @@
+// The report builder: ReportData → index.html (self-contained: inline SVG and CSS, no scripts,
+// no external assets), report.md (the same tables; plots as .svg files beside it) and one CSV per
+// table plus curves.csv.
+//
+// Protocol (printed in the report too):
+//   - Only runs with status "done" enter statistics; every other run is counted per status and
+//     listed with its id and message in the provenance section, never dropped silently.
+//   - A run's score at step S is the mean_return of its last evaluation with env_steps <= S;
+//     "at the budget" uses each run's own budget.
+//   - Curves: each run's evaluations are interpolated linearly onto a common grid, never
+//     extrapolated beyond its first or last evaluation; the band is a 95 % percentile bootstrap
+//     over runs.
+//   - Aggregates per suite: normalized scores (score - random) / (reference - random); random is
+//     the mean score of the project's own runs labelled `random_label` on that env; reference is
+//     the best 100K value of the paper's Table 1 for MuJoCo and the best label mean in the report
+//     otherwise. Envs without a random score are left out of the aggregates, with a note.
+//   - Degenerate input: an empty ReportData, or one without any "done" run, still writes a
+//     complete page that says so (with the run list); ReportSummary::has_results is false then,
+//     so the CLI can warn. Only I/O failures throw (core::RuntimeError).
+#ifndef QWR_REPORTS_BUILDER_H_
+#define QWR_REPORTS_BUILDER_H_
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "reports/report_data.h"
+
+namespace qwr::reports {
+
+// Knobs of a report; the defaults follow rliable.
+struct ReportOptions {
+  std::string title = "QWR benchmark report";
+  uint64_t bootstrap_seed = 0;  // every bootstrap stream is Rng::Derive(seed, statistic name)
+  int aggregate_reps = 50000;   // IQM, median, mean, optimality gap
+  int profile_reps = 2000;      // performance profiles and probability of improvement
+  int comparison_reps = 2000;   // per-env CIs of means and of differences, curve bands
+  double confidence = 0.95;
+  int curve_points = 60;               // points of the common step / wall-time grid
+  int profile_points = 41;             // points of the tau grid
+  std::vector<int64_t> extra_steps;    // final-score tables also at these env steps
+  std::string reference_path;          // empty: DefaultReferencePath()
+  std::map<std::string, std::string> paper_algorithm;  // label → reference algorithm name
+  std::string random_label = "Random";
+  std::string behaviour_label = "Behaviour";
+  std::string degenerate_env_prefix = "Chain";  // toy envs of the state-determines-action section
+};
+
+// What was written.
+struct ReportSummary {
+  std::vector<std::string> files;  // paths of every file written, index.html first
+  int runs_total = 0;
+  int runs_done = 0;
+  bool has_results = false;  // false: the page only says why there is nothing to compare
+  std::string message;       // one line for the terminal
+};
+
+// Writes the report into `out_dir` (created if missing; existing report files are replaced).
+ReportSummary BuildReport(const ReportData& data, const ReportOptions& options,
+                          const std::string& out_dir);
+
+}  // namespace qwr::reports
+
+#endif  // QWR_REPORTS_BUILDER_H_

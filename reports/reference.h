@@ -1,0 +1,55 @@
+// Published reference results, loaded at run time from reports/reference-results.csv.
+//
+// The CSV is a verbatim copy of the project spec's reference-results.csv: the QWR paper's
+// Table 1 (MuJoCo, 100K env steps, mean ± std over 5 runs) and Table 2 (Atari ALE, 100K), and
+// CleanRL's SAC at 1M steps for scale; the `source` and `note` columns name each row's origin.
+// Rows match on suite AND env, so MinAtar results are never set beside the paper's Atari rows.
+#ifndef QWR_REPORTS_REFERENCE_H_
+#define QWR_REPORTS_REFERENCE_H_
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace qwr::reports {
+
+// One published value.
+struct ReferenceRow {
+  std::string source;     // e.g. "qwr_paper_table1"
+  std::string suite;      // "mujoco", "atari"
+  std::string env;        // e.g. "Hopper"
+  std::string algorithm;  // e.g. "QWR-LSE", "AWR"
+  int64_t env_steps = 0;
+  double value = 0.0;
+  std::optional<double> spread;  // e.g. the ± of the paper's table
+  std::string spread_kind;       // "plus_minus" or "none"
+  std::optional<int> runs;       // number of runs behind the value, if stated
+  std::string note;
+};
+
+// The CSV shipped beside this file (path fixed at compile time from the source directory).
+std::string DefaultReferencePath();
+
+// Parses the reference CSV; throws core::RuntimeError naming the file and line on bad input.
+std::vector<ReferenceRow> LoadReference(const std::string& path);
+
+// Parses reference CSV text (`name` is used in error messages).
+std::vector<ReferenceRow> ParseReference(std::string_view text, std::string_view name);
+
+// The row for (suite, env, algorithm) — compared case-insensitively — preferring one at exactly
+// `env_steps`, else the one with the nearest env_steps; nullptr if suite, env and algorithm
+// match no row.
+const ReferenceRow* FindReference(const std::vector<ReferenceRow>& rows, std::string_view suite,
+                                  std::string_view env, std::string_view algorithm,
+                                  int64_t env_steps);
+
+// The best (largest) value of the source `source` for (suite, env) at `env_steps`, if any.
+std::optional<double> BestReference(const std::vector<ReferenceRow>& rows, std::string_view source,
+                                    std::string_view suite, std::string_view env,
+                                    int64_t env_steps);
+
+}  // namespace qwr::reports
+
+#endif  // QWR_REPORTS_REFERENCE_H_

@@ -1,0 +1,245 @@
+#include "reports/svg.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace qwr::reports {
+namespace {
+
+// Okabe–Ito colours (distinguishable with colour-vision deficiencies)
+constexpr const char* kColors[] = {"#0072B2", "#D55E00", "#009E73", "#CC79A7",
+                                   "#E69F00", "#56B4E9", "#000000", "#F0E442"};
+constexpr int kLegendWidth = 170;
+constexpr int kMarginLeft = 64;
+constexpr int kMarginRight = 12;
+constexpr int kMarginTop = 30;
+constexpr int kMarginBottom = 44;
+constexpr int kCaptionLineHeight = 14;
+constexpr size_t kCaptionChars = 110;
+
+// words of `text` in lines of at most `width` characters
+std::vector<std::string> Wrap(std::string_view text, size_t width) {
+  std::vector<std::string> lines;
+  std::istringstream ss{std::string(text)};
+  std::string word, line;
+  while (ss >> word) {
+    if (!line.empty() && line.size() + 1 + word.size() > width) {
+      lines.push_back(line);
+      line.clear();
+    }
+    if (!line.empty()) line += ' ';
+    line += word;
+  }
+  if (!line.empty()) lines.push_back(line);
+  return lines;
+}
+
+// maximal runs of indices where all of `values` are finite
+std::vector<std::pair<size_t, size_t>> FiniteSegments(
+    size_t n, const std::vector<const std::vector<double>*>& values) {
+  std::vector<std::pair<size_t, size_t>> segments;
+  size_t start = 0;
+  bool open = false;
+  for (size_t i = 0; i <= n; ++i) {
+    bool ok = i < n;
+    for (const auto* v : values) ok = ok && i < v->size() && std::isfinite((*v)[i]);
+    if (ok && !open) {
+      start = i;
+      open = true;
+    } else if (!ok && open) {
+      segments.emplace_back(start, i);
+      open = false;
+    }
+  }
+  return segments;
+}
+
+}  // namespace
+
+std::string EscapeXml(std::string_view text) {
+  std::string out;
+  out.reserve(text.size());
+  for (char c : text) {
+    switch (c) {
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&#39;";
+        break;
+      default:
+        out += c;
+    }
+  }
+  return out;
+}
+
+std::string FormatNumber(double value) {
+  if (std::isnan(value)) return "nan";
+  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
+  if (value == 0.0) return "0";
+  const double a = std::fabs(value);
+  if (a >= 1e6 || a < 1e-3) return fmt::format("{:.3g}", value);
+  return fmt::format("{:.4g}", value);
+}
+
+std::vector<double> NiceTicks(double lo, double hi, int target) {
+  if (!std::isfinite(lo) || !std::isfinite(hi)) return {};
+  if (hi < lo) std::swap(lo, hi);
+  if (hi == lo) return {lo};
+  const double raw = (hi - lo) / std::max(target, 1);
+  const double base = std::pow(10.0, std::floor(std::log10(raw)));
+  double step = base;
+  for (double m : {1.0, 2.0, 5.0, 10.0}) {
+    step = m * base;
+    if (step >= raw) break;
+  }
+  std::vector<double> ticks;
+  for (double t = std::ceil(lo / step - 1e-9) * step; t <= hi + step * 1e-9; t += step) {
+    ticks.push_back(std::fabs(t) < step * 1e-9 ? 0.0 : t);
+  }
+  return ticks;
+}
+
+std::string LinePlotSvg(const PlotSpec& spec) {
+  const std::vector<std::string> caption = Wrap(spec.caption, kCaptionChars);
+  const int caption_height = static_cast<int>(caption.size()) * kCaptionLineHeight + 6;
+  const int height = spec.height + caption_height;
+  const double plot_w = spec.width - kLegendWidth - kMarginLeft - kMarginRight;
+  const double plot_h = spec.height - kMarginTop - kMarginBottom;
+
+  // data ranges over lines and bands
+  double x_lo = std::numeric_limits<double>::infinity(), x_hi = -x_lo;
+  double y_lo = x_lo, y_hi = -x_lo;
+  for (const Series& s : spec.series) {
+    for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
+      if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
+      x_lo = std::min(x_lo, s.x[i]);
+      x_hi = std::max(x_hi, s.x[i]);
+      y_lo = std::min(y_lo, s.y[i]);
+      y_hi = std::max(y_hi, s.y[i]);
+      if (i < s.lo.size() && std::isfinite(s.lo[i])) y_lo = std::min(y_lo, s.lo[i]);
+      if (i < s.hi.size() && std::isfinite(s.hi[i])) y_hi = std::max(y_hi, s.hi[i]);
+    }
+  }
+  const bool has_data = std::isfinite(x_lo);
+  if (!has_data) x_lo = 0, x_hi = 1, y_lo = 0, y_hi = 1;
+  if (spec.y_min) y_lo = *spec.y_min;
+  if (spec.y_max) y_hi = *spec.y_max;
+  if (x_hi == x_lo) x_lo -= 0.5, x_hi += 0.5;
+  if (y_hi == y_lo) y_lo -= 0.5, y_hi += 0.5;
+  if (!spec.y_min && !spec.y_max) {
+    const double pad = 0.05 * (y_hi - y_lo);
+    y_lo -= pad;
+    y_hi += pad;
+  }
+  auto px = [&](double x) { return kMarginLeft + (x - x_lo) / (x_hi - x_lo) * plot_w; };
+  auto py = [&](double y) { return kMarginTop + (y_hi - y) / (y_hi - y_lo) * plot_h; };
+
+  std::string out = fmt::format(
+      "<svg class=\"plot\" xmlns=\"http://www.w3.org/2000/svg\" width=\"{0}\" height=\"{1}\" "
+      "viewBox=\"0 0 {0} {1}\" font-family=\"sans-serif\" font-size=\"11\" role=\"img\">\n"
+      "<title>{2}</title>\n<rect width=\"{0}\" height=\"{1}\" fill=\"#ffffff\"/>\n",
+      spec.width, height, EscapeXml(spec.title));
+  out += fmt::format(
+      "<text x=\"{}\" y=\"18\" font-size=\"13\" font-weight=\"bold\">{}</text>\n", kMarginLeft,
+      EscapeXml(spec.title));
+
+  // axes, grid and ticks
+  out += fmt::format(
+      "<rect x=\"{}\" y=\"{}\" width=\"{:.1f}\" height=\"{:.1f}\" fill=\"none\" "
+      "stroke=\"#444\"/>\n",
+      kMarginLeft, kMarginTop, plot_w, plot_h);
+  for (double t : NiceTicks(x_lo, x_hi)) {
+    const double x = px(t);
+    out += fmt::format(
+        "<line x1=\"{0:.1f}\" y1=\"{1}\" x2=\"{0:.1f}\" y2=\"{2:.1f}\" stroke=\"#e4e4e4\"/>"
+        "<text x=\"{0:.1f}\" y=\"{3:.1f}\" text-anchor=\"middle\">{4}</text>\n",
+        x, kMarginTop, kMarginTop + plot_h, kMarginTop + plot_h + 14, EscapeXml(FormatNumber(t)));
+  }
+  for (double t : NiceTicks(y_lo, y_hi)) {
+    const double y = py(t);
+    out += fmt::format(
+        "<line x1=\"{0}\" y1=\"{1:.1f}\" x2=\"{2:.1f}\" y2=\"{1:.1f}\" stroke=\"#e4e4e4\"/>"
+        "<text x=\"{3}\" y=\"{4:.1f}\" text-anchor=\"end\">{5}</text>\n",
+        kMarginLeft, y, kMarginLeft + plot_w, kMarginLeft - 4, y + 4, EscapeXml(FormatNumber(t)));
+  }
+  out += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\" text-anchor=\"middle\">{}</text>\n",
+                     kMarginLeft + plot_w / 2, kMarginTop + plot_h + 32, EscapeXml(spec.x_label));
+  out += fmt::format(
+      "<text transform=\"translate(14,{:.1f}) rotate(-90)\" text-anchor=\"middle\">{}</text>\n",
+      kMarginTop + plot_h / 2, EscapeXml(spec.y_label));
+  if (!has_data) {
+    out += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\" text-anchor=\"middle\">no data</text>\n",
+                       kMarginLeft + plot_w / 2, kMarginTop + plot_h / 2);
+  }
+
+  // bands first, then lines on top
+  for (size_t k = 0; k < spec.series.size(); ++k) {
+    const Series& s = spec.series[k];
+    if (s.lo.empty() || s.hi.empty()) continue;
+    const char* color = kColors[k % std::size(kColors)];
+    for (auto [a, b] : FiniteSegments(s.x.size(), {&s.x, &s.lo, &s.hi})) {
+      std::string points;
+      for (size_t i = a; i < b; ++i) points += fmt::format("{:.1f},{:.1f} ", px(s.x[i]), py(s.hi[i]));
+      for (size_t i = b; i-- > a;) points += fmt::format("{:.1f},{:.1f} ", px(s.x[i]), py(s.lo[i]));
+      out += fmt::format("<polygon points=\"{}\" fill=\"{}\" fill-opacity=\"0.2\" stroke=\"none\"/>\n",
+                         points, color);
+    }
+  }
+  for (size_t k = 0; k < spec.series.size(); ++k) {
+    const Series& s = spec.series[k];
+    const char* color = kColors[k % std::size(kColors)];
+    for (auto [a, b] : FiniteSegments(s.x.size(), {&s.x, &s.y})) {
+      std::string points;
+      for (size_t i = a; i < b; ++i) points += fmt::format("{:.1f},{:.1f} ", px(s.x[i]), py(s.y[i]));
+      if (b - a == 1) {
+        out += fmt::format("<circle cx=\"{:.1f}\" cy=\"{:.1f}\" r=\"2.5\" fill=\"{}\"/>\n",
+                           px(s.x[a]), py(s.y[a]), color);
+      } else {
+        out += fmt::format(
+            "<polyline points=\"{}\" fill=\"none\" stroke=\"{}\" stroke-width=\"1.8\"/>\n", points,
+            color);
+      }
+    }
+    // legend entry
+    const double ly = kMarginTop + 10 + 16.0 * static_cast<double>(k);
+    const double lx = spec.width - kLegendWidth + 8;
+    out += fmt::format(
+        "<line x1=\"{0:.1f}\" y1=\"{1:.1f}\" x2=\"{2:.1f}\" y2=\"{1:.1f}\" stroke=\"{3}\" "
+        "stroke-width=\"3\"/><text x=\"{4:.1f}\" y=\"{5:.1f}\">{6}</text>\n",
+        lx, ly, lx + 18, color, lx + 24, ly + 4, EscapeXml(s.name));
+  }
+
+  // caption
+  for (size_t i = 0; i < caption.size(); ++i) {
+    out += fmt::format("<text x=\"8\" y=\"{}\" fill=\"#333\">{}</text>\n",
+                       spec.height + kCaptionLineHeight * static_cast<int>(i) + 4,
+                       EscapeXml(caption[i]));
+  }
+  out += "</svg>\n";
+  return out;
+}
+
+std::string PerformanceProfileSvg(PlotSpec spec) {
+  spec.y_min = 0.0;
+  spec.y_max = 1.0;
+  if (spec.x_label.empty()) spec.x_label = "normalized score \xcf\x84";
+  if (spec.y_label.empty()) spec.y_label = "fraction of runs with score > \xcf\x84";
+  return LinePlotSvg(spec);
+}
+
+}  // namespace qwr::reports

@@ -1,0 +1,404 @@
+#include "sweeps/runner.h"
+
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <pthread.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cctype>
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <ctime>
+#include <deque>
+#include <filesystem>
+#include <map>
+
+#include "core/error.h"
+
+namespace qwr::sweeps {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+constexpr int kExitUsageCode = 2;
+constexpr int kExitInterruptedCode = 75;
+constexpr int kExecFailedCode = 127;
+
+std::string FormatDuration(double seconds) {
+  if (seconds < 0) seconds = 0;
+  const auto s = static_cast<long long>(seconds + 0.5);
+  if (s >= 3600) return fmt::format("{}h{:02}m", s / 3600, (s % 3600) / 60);
+  if (s >= 60) return fmt::format("{}m{:02}s", s / 60, s % 60);
+  return fmt::format("{}s", s);
+}
+
+std::string ShellQuote(const std::string& s) {
+  bool plain = !s.empty();
+  for (char c : s) {
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || std::strchr("._-/=:,+@%", c))) {
+      plain = false;
+    }
+  }
+  if (plain) return s;
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+std::string Now() {
+  char buf[64];
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  localtime_r(&t, &tm);
+  std::strftime(buf, sizeof(buf), "%Y-%m-%d %H:%M:%S", &tm);
+  return buf;
+}
+
+void WriteAll(int fd, const std::string& text) {
+  size_t off = 0;
+  while (off < text.size()) {
+    const ssize_t n = ::write(fd, text.data() + off, text.size() - off);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return;
+    off += static_cast<size_t>(n);
+  }
+}
+
+// one running child
+struct Running {
+  size_t cell = 0;  // position in the cells vector
+  pid_t pid = 0;
+  Clock::time_point started;
+};
+
+class Runner {
+ public:
+  Runner(const std::vector<Cell>& cells, const RunnerOptions& options)
+      : cells_(cells), options_(options), report_() {
+    report_.cells.resize(cells.size());
+    tty_ = options.tty >= 0 ? options.tty == 1
+                            : (options.progress != nullptr && ::isatty(::fileno(options.progress)));
+  }
+
+  RunReport Run() {
+    if (options_.jobs < 1) throw core::UsageError("--jobs must be at least 1");
+    if (options_.retries < 0) throw core::UsageError("--retries must not be negative");
+    if (!options_.command) throw core::UsageError("the runner needs a command builder");
+    std::error_code ec;
+    std::filesystem::create_directories(options_.log_dir, ec);
+    if (ec) {
+      throw core::RuntimeError(
+          fmt::format("cannot create log folder '{}': {}", options_.log_dir, ec.message()));
+    }
+
+    // cells already done are skipped; the rest queue up in plan order
+    for (size_t i = 0; i < cells_.size(); ++i) {
+      report_.cells[i].log_path =
+          (std::filesystem::path(options_.log_dir) / LogFileName(cells_[i])).string();
+      if (options_.is_done && options_.is_done(cells_[i])) {
+        report_.cells[i].status = CellStatus::kSkipped;
+        ++report_.skipped;
+      } else {
+        pending_.push_back(i);
+      }
+    }
+    Print(fmt::format("sweep: {} cells, {} already done, {} to run with {} job{}; logs in {}\n",
+                      cells_.size(), report_.skipped, pending_.size(), options_.jobs,
+                      options_.jobs == 1 ? "" : "s", options_.log_dir));
+
+    // the runner takes SIGINT/SIGTERM/SIGHUP/SIGCHLD synchronously while it runs
+    sigset_t wanted;
+    sigemptyset(&wanted);
+    for (int s : {SIGINT, SIGTERM, SIGHUP, SIGCHLD}) sigaddset(&wanted, s);
+    sigset_t old_mask;
+    pthread_sigmask(SIG_BLOCK, &wanted, &old_mask);
+    start_ = Clock::now();
+    try {
+      Loop(wanted);
+    } catch (...) {
+      // never leave children behind: stop them, wait, then report the error
+      Forward(SIGTERM);
+      while (!running_.empty()) Reap(/*block=*/true);
+      Drain(wanted);
+      pthread_sigmask(SIG_SETMASK, &old_mask, nullptr);
+      throw;
+    }
+    Drain(wanted);
+    pthread_sigmask(SIG_SETMASK, &old_mask, nullptr);
+
+    for (size_t i : pending_) {
+      report_.cells[i].status = CellStatus::kNotStarted;
+      ++report_.not_started;
+    }
+    Summary();
+    return report_;
+  }
+
+ private:
+  void Loop(const sigset_t& wanted) {
+    auto last_plain = Clock::now();
+    while (true) {
+      // fill free slots unless stopping
+      while (!stopping_ && !pending_.empty() &&
+             static_cast<int>(running_.size()) < options_.jobs) {
+        const size_t i = pending_.front();
+        pending_.pop_front();
+        Launch(i);
+      }
+      if (running_.empty() && (pending_.empty() || stopping_)) break;
+      if (tty_) StatusLine();
+
+      // wait for a child to end, a signal, or the next progress tick
+      timespec timeout{0, 250 * 1000 * 1000};
+      const int sig = sigtimedwait(&wanted, nullptr, &timeout);
+      if (sig == SIGINT || sig == SIGTERM || sig == SIGHUP) OnStopSignal(sig);
+      Reap(/*block=*/false);
+      if (!tty_ && options_.report_every_s > 0 &&
+          std::chrono::duration<double>(Clock::now() - last_plain).count() >=
+              options_.report_every_s) {
+        last_plain = Clock::now();
+        Print(StatusText() + "\n");
+      }
+    }
+    if (tty_ && options_.progress != nullptr) std::fputs("\r\033[K", options_.progress);
+  }
+
+  void OnStopSignal(int sig) {
+    ++signals_;
+    report_.stopped_by_signal = true;
+    stopping_ = true;
+    // the first two signals are forwarded as they came (children checkpoint and exit 75); a
+    // third one kills
+    const int forward = signals_ >= 3 ? SIGKILL : (sig == SIGHUP ? SIGTERM : sig);
+    Event(fmt::format("sweep: {} received; {} {} running cell{}{}", strsignal(sig),
+                      forward == SIGKILL ? "killing" : "stopping", running_.size(),
+                      running_.size() == 1 ? "" : "s",
+                      forward == SIGKILL ? "" : " (they checkpoint; signal twice more to kill)"));
+    Forward(forward);
+  }
+
+  void Forward(int sig) {
+    for (const Running& r : running_) {
+      // the child leads its own process group; fall back to the pid before it has set it up
+      if (::kill(-r.pid, sig) != 0) ::kill(r.pid, sig);
+    }
+  }
+
+  void Launch(size_t i) {
+    const Cell& cell = cells_[i];
+    CellResult& result = report_.cells[i];
+    const std::vector<std::string> argv = options_.command(cell);
+    if (argv.empty()) throw core::UsageError("the command builder returned an empty command");
+    ++result.attempts;
+
+    const int log = ::open(result.log_path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC,
+                           0644);
+    if (log < 0) {
+      throw core::RuntimeError(
+          fmt::format("cannot open log '{}': {}", result.log_path, std::strerror(errno)));
+    }
+    std::string command_line;
+    for (const std::string& a : argv) command_line += (command_line.empty() ? "" : " ") + ShellQuote(a);
+    WriteAll(log, fmt::format("=== {} cell {} ({}, {}, seed {}, run {}) attempt {}\n$ {}\n", Now(),
+                              cell.index, cell.label, cell.env, cell.seed, cell.run_id,
+                              result.attempts, command_line));
+    const int devnull = ::open("/dev/null", O_RDONLY | O_CLOEXEC);
+
+    // everything the child needs is prepared before fork
+    std::vector<char*> cargv;
+    for (const std::string& a : argv) cargv.push_back(const_cast<char*>(a.c_str()));
+    cargv.push_back(nullptr);
+    const pid_t parent = ::getpid();
+    const pid_t pid = ::fork();
+    if (pid < 0) {
+      const int err = errno;
+      ::close(log);
+      if (devnull >= 0) ::close(devnull);
+      throw core::RuntimeError(fmt::format("fork failed: {}", std::strerror(err)));
+    }
+    if (pid == 0) {
+      // child: own process group, SIGTERM when the runner dies (re-check the parent afterwards
+      // to close the race with a runner that died before prctl)
+      ::setpgid(0, 0);
+      ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+      if (::getppid() != parent) ::_exit(kExitInterruptedCode);
+      if (devnull >= 0) ::dup2(devnull, STDIN_FILENO);
+      ::dup2(log, STDOUT_FILENO);
+      ::dup2(log, STDERR_FILENO);
+      // default dispositions and an empty mask, whatever the runner inherited
+      for (int s : {SIGINT, SIGTERM, SIGHUP, SIGUSR1, SIGPIPE, SIGCHLD, SIGQUIT}) {
+        ::signal(s, SIG_DFL);
+      }
+      sigset_t none;
+      sigemptyset(&none);
+      ::sigprocmask(SIG_SETMASK, &none, nullptr);
+      ::execvp(cargv[0], cargv.data());
+      const char* why = std::strerror(errno);
+      const char* msg = "qwr sweep: cannot execute the cell's command: ";
+      [[maybe_unused]] ssize_t n = ::write(STDERR_FILENO, msg, std::strlen(msg));
+      n = ::write(STDERR_FILENO, why, std::strlen(why));
+      n = ::write(STDERR_FILENO, "\n", 1);
+      ::_exit(kExecFailedCode);
+    }
+    ::setpgid(pid, pid);  // both sides set it, so it holds before either continues
+    ::close(log);
+    if (devnull >= 0) ::close(devnull);
+    running_.push_back({i, pid, Clock::now()});
+  }
+
+  // collects finished children; blocks for one when `block` is set
+  void Reap(bool block) {
+    for (size_t k = 0; k < running_.size();) {
+      int status = 0;
+      const pid_t got = ::waitpid(running_[k].pid, &status, block && k == 0 ? 0 : WNOHANG);
+      if (got == 0 || (got < 0 && errno == EINTR)) {
+        ++k;
+        continue;
+      }
+      const Running r = running_[k];
+      running_.erase(running_.begin() + static_cast<long>(k));
+      const int code = got < 0 ? kExecFailedCode
+                       : WIFEXITED(status) ? WEXITSTATUS(status)
+                                           : 128 + WTERMSIG(status);
+      Finish(r, code, got > 0 && WIFSIGNALED(status));
+      if (block) return;
+    }
+  }
+
+  void Finish(const Running& r, int code, bool signaled) {
+    const Cell& cell = cells_[r.cell];
+    CellResult& result = report_.cells[r.cell];
+    result.exit_code = code;
+    result.seconds = std::chrono::duration<double>(Clock::now() - r.started).count();
+    const std::string name = fmt::format("cell {} ({}, {}, seed {})", cell.index, cell.label,
+                                         cell.env, cell.seed);
+    if (code == 0) {
+      result.status = CellStatus::kDone;
+      ++report_.done;
+      done_seconds_ += result.seconds;
+      Event(fmt::format("{} done in {}", name, FormatDuration(result.seconds)));
+    } else if (code == kExitInterruptedCode || (signaled && stopping_)) {
+      result.status = CellStatus::kInterrupted;
+      ++report_.interrupted;
+      Event(fmt::format("{} interrupted after {} (resumes on the next run)", name,
+                        FormatDuration(result.seconds)));
+    } else if (code != kExitUsageCode && result.attempts <= options_.retries && !stopping_) {
+      Event(fmt::format("{} failed with exit code {} (attempt {} of {}); retrying; log: {}", name,
+                        code, result.attempts, options_.retries + 1, result.log_path));
+      pending_.push_back(r.cell);
+    } else {
+      result.status = CellStatus::kFailed;
+      ++report_.failed;
+      Event(fmt::format("{} FAILED with exit code {} after {} attempt{}; log: {}", name, code,
+                        result.attempts, result.attempts == 1 ? "" : "s", result.log_path));
+    }
+  }
+
+  // takes signals still pending before the old mask returns, so none is lost or fires late
+  void Drain(const sigset_t& wanted) {
+    timespec zero{0, 0};
+    while (true) {
+      const int sig = sigtimedwait(&wanted, nullptr, &zero);
+      if (sig < 0) break;
+      if (sig != SIGCHLD) report_.stopped_by_signal = true;
+    }
+  }
+
+  std::string StatusText() const {
+    const size_t total = cells_.size();
+    const double elapsed = std::chrono::duration<double>(Clock::now() - start_).count();
+    std::string eta = "--";
+    if (report_.done > 0) {
+      // remaining work at the mean duration of the cells done so far, spread over the jobs
+      const double mean = done_seconds_ / report_.done;
+      double remaining = static_cast<double>(pending_.size()) * mean;
+      for (const Running& r : running_) {
+        remaining += std::max(
+            0.0, mean - std::chrono::duration<double>(Clock::now() - r.started).count());
+      }
+      eta = FormatDuration(remaining / options_.jobs);
+    }
+    return fmt::format("sweep: {}/{} done ({} skipped), {} running, {} failed, {} interrupted, "
+                       "elapsed {}, ETA {}",
+                       report_.done + report_.skipped, total, report_.skipped, running_.size(),
+                       report_.failed, report_.interrupted, FormatDuration(elapsed), eta);
+  }
+
+  void StatusLine() {
+    if (options_.progress == nullptr) return;
+    std::fputs(("\r\033[K" + StatusText()).c_str(), options_.progress);
+    std::fflush(options_.progress);
+  }
+
+  // a line that stays: on a TTY it replaces the status line, which is redrawn afterwards
+  void Event(const std::string& line) {
+    if (options_.progress == nullptr) return;
+    if (tty_) std::fputs("\r\033[K", options_.progress);
+    Print(line + "\n");
+  }
+
+  void Print(const std::string& text) {
+    if (options_.progress == nullptr) return;
+    std::fputs(text.c_str(), options_.progress);
+    std::fflush(options_.progress);
+  }
+
+  void Summary() {
+    const double elapsed = std::chrono::duration<double>(Clock::now() - start_).count();
+    std::string text = fmt::format(
+        "sweep finished in {}: {} done, {} skipped (already done), {} failed, {} interrupted, "
+        "{} not started\n",
+        FormatDuration(elapsed), report_.done, report_.skipped, report_.failed,
+        report_.interrupted, report_.not_started);
+    for (size_t i = 0; i < cells_.size(); ++i) {
+      const CellResult& r = report_.cells[i];
+      if (r.status != CellStatus::kFailed) continue;
+      text += fmt::format("  failed: cell {} ({}, {}, seed {}), exit code {}, log {}\n",
+                          cells_[i].index, cells_[i].label, cells_[i].env, cells_[i].seed,
+                          r.exit_code, r.log_path);
+    }
+    if (report_.ExitCode() == kExitInterruptedCode) {
+      text += "sweep interrupted: run the same command again to continue\n";
+    }
+    Print(text);
+  }
+
+  const std::vector<Cell>& cells_;
+  const RunnerOptions& options_;
+  RunReport report_;
+  bool tty_ = false;
+  bool stopping_ = false;
+  int signals_ = 0;
+  std::deque<size_t> pending_;
+  std::vector<Running> running_;
+  Clock::time_point start_;
+  double done_seconds_ = 0.0;
+};
+
+}  // namespace
+
+int RunReport::ExitCode() const {
+  if (stopped_by_signal || interrupted > 0 || not_started > 0) return kExitInterruptedCode;
+  return failed > 0 ? 1 : 0;
+}
+
+std::string LogFileName(const Cell& cell) {
+  std::string name = fmt::format("{}-{}-{}-{}", cell.index, cell.label, cell.env, cell.seed);
+  for (char& c : name) {
+    const bool ok = std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' ||
+                    c == '-';
+    if (!ok) c = '_';
+  }
+  return name + ".log";
+}
+
+RunReport RunCells(const std::vector<Cell>& cells, const RunnerOptions& options) {
+  return Runner(cells, options).Run();
+}
+
+}  // namespace qwr::sweeps

@@ -1,0 +1,1 @@
+qwr_test(db_tests SOURCES store_test.cc LIBS qwr_db)

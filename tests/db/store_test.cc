@@ -1,0 +1,574 @@
+// Tests of db::Store: schema and migrations, leases, iteration records, concurrency, merge, CSV.
+#include "db/store.h"
+
+#include <sqlite3.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "core/error.h"
+#include "core/hash.h"
+#include "core/serialize.h"
+
+namespace qwr::db {
+namespace {
+
+namespace fs = std::filesystem;
+
+// a fresh, empty folder for one test case
+std::string TempDir(const std::string& name) {
+  const fs::path dir = fs::path(QWR_BINARY_DIR) / "db_test_tmp" / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir.string();
+}
+
+// runs one statement on a raw connection (independent of Store)
+void RawExec(const std::string& path, const std::string& sql) {
+  sqlite3* db = nullptr;
+  REQUIRE(sqlite3_open(path.c_str(), &db) == SQLITE_OK);
+  char* err = nullptr;
+  const int rc = sqlite3_exec(db, sql.c_str(), nullptr, nullptr, &err);
+  INFO((err ? err : ""));
+  sqlite3_free(err);
+  sqlite3_close(db);
+  REQUIRE(rc == SQLITE_OK);
+}
+
+// the first column of the first row of a query, as text, on a raw connection
+std::string RawQuery(const std::string& path, const std::string& sql) {
+  sqlite3* db = nullptr;
+  REQUIRE(sqlite3_open(path.c_str(), &db) == SQLITE_OK);
+  sqlite3_stmt* stmt = nullptr;
+  REQUIRE(sqlite3_prepare_v2(db, sql.c_str(), -1, &stmt, nullptr) == SQLITE_OK);
+  std::string out;
+  if (sqlite3_step(stmt) == SQLITE_ROW) {
+    const auto* p = reinterpret_cast<const char*>(sqlite3_column_text(stmt, 0));
+    out = p ? p : "";
+  }
+  sqlite3_finalize(stmt);
+  sqlite3_close(db);
+  return out;
+}
+
+// a hash of every table's content in primary-key order, computed on a raw connection
+uint64_t ContentHash(const std::string& path) {
+  sqlite3* db = nullptr;
+  REQUIRE(sqlite3_open(path.c_str(), &db) == SQLITE_OK);
+  core::Hasher h;
+  const std::vector<std::pair<std::string, std::string>> tables = {
+      {"runs", "run_id"},
+      {"iterations", "run_id, iteration"},
+      {"evals", "run_id, env_steps"},
+      {"iteration_stats", "run_id, iteration, key"},
+      {"episodes", "run_id, episode"},
+      {"sweeps", "name"}};
+  for (const auto& [table, key] : tables) {
+    h.Add(table);
+    sqlite3_stmt* stmt = nullptr;
+    const std::string sql = "SELECT * FROM " + table + " ORDER BY " + key;
+    REQUIRE(sqlite3_prepare_v2(db, sql.c_str(), -1, &stmt, nullptr) == SQLITE_OK);
+    while (sqlite3_step(stmt) == SQLITE_ROW) {
+      for (int c = 0; c < sqlite3_column_count(stmt); ++c) {
+        const auto* p = reinterpret_cast<const char*>(sqlite3_column_text(stmt, c));
+        h.Add(p ? std::string_view(p) : std::string_view("<null>")).Add(uint64_t{0x1f});
+      }
+    }
+    sqlite3_finalize(stmt);
+  }
+  sqlite3_close(db);
+  return h.Digest();
+}
+
+RunRecord MakeRun(const std::string& env, uint64_t seed) {
+  RunRecord r;
+  r.algo = "qwr";
+  r.preset = "paper";
+  r.env = env;
+  r.suite = "toy";
+  r.seed = seed;
+  r.settings = "n_iterations=3\nn_samples=8";
+  r.run_id = core::RunId(r.algo, r.settings, r.env, r.seed);
+  r.budget_steps = 3000;
+  return r;
+}
+
+// iteration k of a run with 1000 env steps per iteration, one eval, two stats, one episode
+IterationRecord MakeIteration(int64_t k) {
+  IterationRecord it;
+  it.iteration = k;
+  it.env_steps = 1000 * k;
+  it.wall_seconds = 2.0 * static_cast<double>(k);
+  it.cpu_seconds = 1.5 * static_cast<double>(k);
+  it.eval = EvalSummary{/*mean_return=*/10.0 * static_cast<double>(k), /*std_return=*/1.0,
+                        /*episodes=*/5, /*wall_seconds=*/2.0 * static_cast<double>(k)};
+  it.stats = {{"critic_loss", 0.5 / static_cast<double>(k)}, {"actor_loss", -0.25}};
+  it.episodes = {{/*episode=*/k - 1, /*env_steps=*/1000 * k, /*episode_return=*/3.0 * k,
+                  /*length=*/1000}};
+  it.checkpoint_path = "ckpt/" + std::to_string(k) + ".bin";
+  return it;
+}
+
+// a clock the test moves by hand
+struct FakeClock {
+  double now = 1'700'000'000.0;
+};
+
+TEST_CASE("A new database gets the current schema in user_version and WAL journal mode") {
+  const std::string path = TempDir("schema") + "/qwr.db";
+  {
+    Store store = Store::Open(path);
+    CHECK(store.UserVersion() == kSchemaVersion);
+    CHECK(store.IntegrityCheck() == "ok");
+    const auto counts = store.TableCounts();
+    for (const char* table : {"runs", "evals", "iteration_stats", "episodes", "sweeps"}) {
+      REQUIRE(counts.count(table) == 1);
+      CHECK(counts.at(table) == 0);
+    }
+  }
+  CHECK(RawQuery(path, "PRAGMA user_version") == std::to_string(kSchemaVersion));
+  CHECK(RawQuery(path, "PRAGMA journal_mode") == "wal");
+  // reopening an up-to-date database changes nothing
+  Store again = Store::Open(path);
+  CHECK(again.UserVersion() == kSchemaVersion);
+}
+
+TEST_CASE("A database written by a newer schema is refused with a clear message") {
+  const std::string path = TempDir("newer") + "/qwr.db";
+  { Store::Open(path); }
+  RawExec(path, "PRAGMA user_version = " + std::to_string(kSchemaVersion + 5));
+  try {
+    Store::Open(path);
+    FAIL("a newer schema was accepted");
+  } catch (const core::RuntimeError& e) {
+    const std::string msg = e.what();
+    CHECK_THAT(msg, Catch::Contains("newer qwr"));
+    CHECK_THAT(msg, Catch::Contains("schema " + std::to_string(kSchemaVersion + 5) + " > " +
+                                    std::to_string(kSchemaVersion)));
+    CHECK_THAT(msg, Catch::Contains(path));
+  }
+}
+
+TEST_CASE("A file that is not a database gives a RuntimeError naming the file") {
+  const std::string dir = TempDir("notadb");
+  const std::string random_path = dir + "/random.db";
+  const std::string text_path = dir + "/text.db";
+  {
+    std::string bytes;
+    uint64_t x = 12345;
+    for (int i = 0; i < 8192; ++i) {
+      x = core::Mix64(x);
+      bytes += static_cast<char>(x & 0xff);
+    }
+    std::ofstream(random_path, std::ios::binary) << bytes;
+    std::ofstream(text_path) << "run_id,algo\nabc,qwr\nthis is a CSV file, not a database\n";
+  }
+  for (const std::string& path : {random_path, text_path}) {
+    INFO(path);
+    try {
+      Store::Open(path);
+      FAIL("a non-database file was opened");
+    } catch (const core::RuntimeError& e) {
+      CHECK_THAT(std::string(e.what()), Catch::Contains(path));
+      CHECK_THAT(std::string(e.what()), Catch::Contains("not"));
+    }
+  }
+}
+
+TEST_CASE("UpsertRun inserts a new run once and returns the stored row afterwards") {
+  const std::string path = TempDir("upsert") + "/qwr.db";
+  FakeClock clock;
+  Store store = Store::Open(path, {.clock = [&] { return clock.now; }});
+  RunRecord run = MakeRun("Toy", /*seed=*/0xfedcba9876543210ULL);
+  run.sweep = "smoke";
+  const RunRecord stored = store.UpsertRun(run);
+  CHECK(stored.run_id == run.run_id);
+  CHECK(stored.seed == 0xfedcba9876543210ULL);
+  CHECK(stored.status == RunStatus::kPending);
+  CHECK(stored.created == clock.now);
+  REQUIRE(stored.sweep.has_value());
+  CHECK(*stored.sweep == "smoke");
+  // a second upsert with other fields returns the row already stored
+  RunRecord changed = run;
+  changed.label = "other";
+  changed.budget_steps = 99;
+  const RunRecord again = store.UpsertRun(changed);
+  CHECK(again.label.empty());
+  CHECK(again.budget_steps == 3000);
+  CHECK(store.Runs().size() == 1);
+  CHECK_FALSE(store.GetRun("missing").has_value());
+}
+
+TEST_CASE("SetStatus stamps started and finished and ListRuns filters by sweep and status") {
+  const std::string path = TempDir("status") + "/qwr.db";
+  FakeClock clock;
+  Store store = Store::Open(path, {.clock = [&] { return clock.now; }});
+  RunRecord a = MakeRun("A", 1);
+  a.sweep = "s1";
+  RunRecord b = MakeRun("B", 1);
+  b.sweep = "s2";
+  RunRecord c = MakeRun("C", 1);
+  store.UpsertRun(a);
+  store.UpsertRun(b);
+  store.UpsertRun(c);
+  const double t0 = clock.now;
+  store.SetStatus(a.run_id, RunStatus::kRunning);
+  clock.now += 10;
+  store.SetStatus(a.run_id, RunStatus::kRunning);  // a second start keeps the first time
+  clock.now += 5;
+  store.SetStatus(a.run_id, RunStatus::kDone, "budget reached");
+  const RunRecord got = *store.GetRun(a.run_id);
+  CHECK(got.started == t0);
+  CHECK(got.finished == t0 + 15);
+  CHECK(got.message == "budget reached");
+  CHECK(store.ListRuns({.sweep = "s1"}).size() == 1);
+  CHECK(store.ListRuns({.status = RunStatus::kDone}).size() == 1);
+  CHECK(store.ListRuns({.status = RunStatus::kPending}).size() == 2);
+  CHECK(store.ListRuns({.sweep = "s2", .status = RunStatus::kDone}).empty());
+  CHECK(store.ListRuns().size() == 3);
+  CHECK_THROWS_AS(store.SetStatus("missing", RunStatus::kDone), core::RuntimeError);
+}
+
+TEST_CASE("A second holder is refused a lease, and the refusal names the holder") {
+  const std::string path = TempDir("lease") + "/qwr.db";
+  FakeClock clock;
+  Store store = Store::Open(path, {.clock = [&] { return clock.now; }});
+  const RunRecord run = store.UpsertRun(MakeRun("Toy", 1));
+  const LeaseResult first = store.AcquireLease(run.run_id, "hostA", 111, /*stale_after=*/60);
+  CHECK(first.acquired);
+  CHECK_FALSE(first.took_over);
+  // the holder itself may re-acquire
+  CHECK(store.AcquireLease(run.run_id, "hostA", 111, /*stale_after=*/60).acquired);
+  clock.now += 12;
+  const LeaseResult second = store.AcquireLease(run.run_id, "hostB", 222, /*stale_after=*/60);
+  CHECK_FALSE(second.acquired);
+  CHECK_THAT(second.holder, Catch::Contains("hostA"));
+  CHECK_THAT(second.holder, Catch::Contains("111"));
+  CHECK_THAT(second.holder, Catch::Contains("12.0 s"));
+  const RunRecord stored = *store.GetRun(run.run_id);
+  CHECK(stored.lease_host == "hostA");
+  CHECK(stored.lease_pid == 111);
+  // heartbeats and releases only work for the holder
+  CHECK_FALSE(store.Heartbeat(run.run_id, "hostB", 222));
+  CHECK(store.Heartbeat(run.run_id, "hostA", 111));
+  CHECK(store.GetRun(run.run_id)->lease_heartbeat == clock.now);
+  CHECK_FALSE(store.ReleaseLease(run.run_id, "hostB", 222));
+  CHECK(store.ReleaseLease(run.run_id, "hostA", 111));
+  CHECK(store.AcquireLease(run.run_id, "hostB", 222, /*stale_after=*/60).acquired);
+}
+
+TEST_CASE("A lease whose heartbeat is older than the staleness limit is taken over") {
+  const std::string path = TempDir("stale") + "/qwr.db";
+  FakeClock clock;
+  Store store = Store::Open(path, {.clock = [&] { return clock.now; }});
+  const RunRecord run = store.UpsertRun(MakeRun("Toy", 1));
+  REQUIRE(store.AcquireLease(run.run_id, "hostA", 111, /*stale_after=*/60).acquired);
+  clock.now += 59;
+  CHECK_FALSE(store.AcquireLease(run.run_id, "hostB", 222, /*stale_after=*/60).acquired);
+  clock.now += 2;  // 61 s since the last heartbeat
+  const LeaseResult taken = store.AcquireLease(run.run_id, "hostB", 222, /*stale_after=*/60);
+  CHECK(taken.acquired);
+  CHECK(taken.took_over);
+  CHECK_THAT(taken.holder, Catch::Contains("hostA"));
+  CHECK(store.GetRun(run.run_id)->lease_host == "hostB");
+  // the old holder has lost it
+  CHECK_FALSE(store.Heartbeat(run.run_id, "hostA", 111));
+}
+
+TEST_CASE("A lease held on the same host by a process that no longer exists is taken over") {
+  const std::string path = TempDir("deadpid") + "/qwr.db";
+  Store store = Store::Open(path);
+  const RunRecord run = store.UpsertRun(MakeRun("Toy", 1));
+  // a child that exits at once: after waitpid its pid names no process
+  const pid_t child = fork();
+  REQUIRE(child >= 0);
+  if (child == 0) _exit(0);
+  int status = 0;
+  REQUIRE(waitpid(child, &status, 0) == child);
+  REQUIRE(store.AcquireLease(run.run_id, "thishost", child, /*stale_after=*/3600).acquired);
+  // another host cannot judge the pid, so it is refused
+  CHECK_FALSE(store.AcquireLease(run.run_id, "otherhost", getpid(), /*stale_after=*/3600).acquired);
+  const LeaseResult taken = store.AcquireLease(run.run_id, "thishost", getpid(), 3600);
+  CHECK(taken.acquired);
+  CHECK(taken.took_over);
+  // a live holder on the same host (this process) is not taken over
+  const LeaseResult refused =
+      store.AcquireLease(run.run_id, "thishost", getppid(), /*stale_after=*/3600);
+  CHECK_FALSE(refused.acquired);
+  CHECK_THAT(refused.holder, Catch::Contains(std::to_string(getpid())));
+}
+
+TEST_CASE("RecordIteration stores every row of an iteration together and updates the run") {
+  const std::string path = TempDir("record") + "/qwr.db";
+  FakeClock clock;
+  Store store = Store::Open(path, {.clock = [&] { return clock.now; }});
+  const RunRecord run = store.UpsertRun(MakeRun("Toy", 1));
+  REQUIRE(store.AcquireLease(run.run_id, "h", 1, 60).acquired);
+  clock.now += 7;
+  store.RecordIteration(run.run_id, MakeIteration(1));
+  const RunRecord got = *store.GetRun(run.run_id);
+  CHECK(got.iterations == 1);
+  CHECK(got.env_steps == 1000);
+  CHECK(got.wall_seconds == 2.0);
+  CHECK(got.cpu_seconds == 1.5);
+  CHECK(got.lease_heartbeat == clock.now);
+  CHECK(got.checkpoint_path == "ckpt/1.bin");
+  const auto evals = store.Evals(run.run_id);
+  REQUIRE(evals.size() == 1);
+  CHECK(evals[0].iteration == 1);
+  CHECK(evals[0].env_steps == 1000);
+  CHECK(evals[0].mean_return == 10.0);
+  CHECK(evals[0].episodes == 5);
+  const auto stats = store.IterationStats(run.run_id);
+  REQUIRE(stats.size() == 2);
+  CHECK(stats[0].key == "actor_loss");  // ordered by key within an iteration
+  CHECK(stats[1].key == "critic_loss");
+  CHECK(stats[1].value == 0.5);
+  const auto episodes = store.Episodes(run.run_id);
+  REQUIRE(episodes.size() == 1);
+  CHECK(episodes[0].iteration == 1);
+  CHECK(episodes[0].episode_return == 3.0);
+  REQUIRE(store.Iterations(run.run_id).size() == 1);
+
+  // an iteration that fails midway (an unknown run) leaves no rows at all
+  CHECK_THROWS_AS(store.RecordIteration("missing", MakeIteration(1)), core::RuntimeError);
+  // an iteration inside a transaction that is rolled back leaves none of its rows
+  {
+    Transaction tx(store);
+    store.RecordIteration(run.run_id, MakeIteration(2));
+    // no Commit: the whole iteration must vanish
+  }
+  CHECK(store.GetRun(run.run_id)->iterations == 1);
+  CHECK(store.Evals(run.run_id).size() == 1);
+  CHECK(store.IterationStats(run.run_id).size() == 2);
+  CHECK(store.Episodes(run.run_id).size() == 1);
+  CHECK(store.Iterations(run.run_id).size() == 1);
+}
+
+TEST_CASE("Recording the same iteration twice leaves one copy of each row") {
+  const std::string path = TempDir("idempotent") + "/qwr.db";
+  Store store = Store::Open(path);
+  const RunRecord run = store.UpsertRun(MakeRun("Toy", 1));
+  store.RecordIteration(run.run_id, MakeIteration(1));
+  store.RecordIteration(run.run_id, MakeIteration(2));
+  const auto before = store.TableCounts();
+  store.RecordIteration(run.run_id, MakeIteration(2));
+  CHECK(store.TableCounts() == before);
+  CHECK(before.at("evals") == 2);
+  CHECK(before.at("iteration_stats") == 4);
+  CHECK(before.at("episodes") == 2);
+  CHECK(store.GetRun(run.run_id)->iterations == 2);
+}
+
+TEST_CASE("DeleteAfterIteration removes later rows and rolls the run back for a resume") {
+  const std::string path = TempDir("delete_after") + "/qwr.db";
+  Store store = Store::Open(path);
+  const RunRecord run = store.UpsertRun(MakeRun("Toy", 1));
+  const RunRecord other = store.UpsertRun(MakeRun("Toy", 2));
+  for (int k = 1; k <= 5; ++k) {
+    store.RecordIteration(run.run_id, MakeIteration(k));
+    store.RecordIteration(other.run_id, MakeIteration(k));
+  }
+  store.DeleteAfterIteration(run.run_id, /*iteration=*/3);
+  const RunRecord got = *store.GetRun(run.run_id);
+  CHECK(got.iterations == 3);
+  CHECK(got.env_steps == 3000);
+  CHECK(got.wall_seconds == 6.0);
+  CHECK(got.cpu_seconds == 4.5);
+  CHECK(store.Evals(run.run_id).size() == 3);
+  CHECK(store.IterationStats(run.run_id).size() == 6);
+  CHECK(store.Episodes(run.run_id).size() == 3);
+  CHECK(store.Iterations(run.run_id).size() == 3);
+  for (const auto& e : store.Evals(run.run_id)) CHECK(e.iteration <= 3);
+  // the other run is untouched
+  CHECK(store.Evals(other.run_id).size() == 5);
+  // the resumed run records iterations 4 and 5 again without duplicates
+  store.RecordIteration(run.run_id, MakeIteration(4));
+  store.RecordIteration(run.run_id, MakeIteration(5));
+  CHECK(store.Evals(run.run_id).size() == 5);
+  CHECK(store.Episodes(run.run_id).size() == 5);
+  // back to before the first iteration
+  store.DeleteAfterIteration(run.run_id, /*iteration=*/0);
+  CHECK(store.GetRun(run.run_id)->env_steps == 0);
+  CHECK(store.Episodes(run.run_id).empty());
+}
+
+TEST_CASE("Two processes writing different runs to one database at once both complete") {
+  const std::string path = TempDir("fork") + "/qwr.db";
+  constexpr int kIterations = 40;
+  // both children create the schema and write concurrently
+  std::vector<pid_t> children;
+  for (uint64_t seed : {1, 2}) {
+    const pid_t pid = fork();
+    REQUIRE(pid >= 0);
+    if (pid == 0) {
+      int code = 0;
+      try {
+        Store store = Store::Open(path);
+        const RunRecord run = store.UpsertRun(MakeRun("Toy", seed));
+        if (!store.AcquireLease(run.run_id, "h", getpid(), 60).acquired) code = 3;
+        for (int k = 1; k <= kIterations && code == 0; ++k) {
+          store.RecordIteration(run.run_id, MakeIteration(k));
+          store.Heartbeat(run.run_id, "h", getpid());
+        }
+        store.SetStatus(run.run_id, RunStatus::kDone);
+      } catch (...) {
+        code = 1;
+      }
+      _exit(code);
+    }
+    children.push_back(pid);
+  }
+  for (pid_t pid : children) {
+    int status = 0;
+    REQUIRE(waitpid(pid, &status, 0) == pid);
+    CHECK(WIFEXITED(status));
+    CHECK(WEXITSTATUS(status) == 0);
+  }
+  Store store = Store::Open(path);
+  CHECK(store.IntegrityCheck() == "ok");
+  const auto runs = store.Runs();
+  REQUIRE(runs.size() == 2);
+  for (const RunRecord& run : runs) {
+    CHECK(run.status == RunStatus::kDone);
+    CHECK(run.iterations == kIterations);
+    CHECK(store.Evals(run.run_id).size() == kIterations);
+    CHECK(store.IterationStats(run.run_id).size() == 2 * kIterations);
+    CHECK(store.Episodes(run.run_id).size() == kIterations);
+  }
+}
+
+TEST_CASE("Merging shards twice gives the same rows as merging them once") {
+  const std::string dir = TempDir("merge");
+  const std::string main_path = dir + "/main.db";
+  const std::string shard1 = dir + "/shard1.db";
+  const std::string shard2 = dir + "/shard2.db";
+  const RunRecord a = MakeRun("A", 1);
+  const RunRecord b = MakeRun("B", 1);
+  {
+    Store s1 = Store::Open(shard1);
+    s1.UpsertSweep({"grid", "sweeps/grid.toml", "seeds = [1]", 0});
+    s1.UpsertRun(a);
+    for (int k = 1; k <= 3; ++k) s1.RecordIteration(a.run_id, MakeIteration(k));
+    s1.SetStatus(a.run_id, RunStatus::kDone);
+    Store s2 = Store::Open(shard2);
+    s2.UpsertRun(b);
+    for (int k = 1; k <= 2; ++k) s2.RecordIteration(b.run_id, MakeIteration(k));
+    // the same run a, but less far along, in the second shard
+    s2.UpsertRun(a);
+    s2.RecordIteration(a.run_id, MakeIteration(1));
+  }
+  Store main = Store::Open(main_path);
+  // main already knows run b at iteration 1
+  main.UpsertRun(b);
+  main.RecordIteration(b.run_id, MakeIteration(1));
+  main.Merge({shard1, shard2});
+  const auto counts = main.TableCounts();
+  CHECK(counts.at("runs") == 2);
+  CHECK(counts.at("evals") == 5);
+  CHECK(counts.at("iteration_stats") == 10);
+  CHECK(counts.at("episodes") == 5);
+  CHECK(counts.at("sweeps") == 1);
+  // run a comes from shard 1 (done, 3000 steps), not from the less advanced shard 2
+  const RunRecord got_a = *main.GetRun(a.run_id);
+  CHECK(got_a.status == RunStatus::kDone);
+  CHECK(got_a.env_steps == 3000);
+  // run b was replaced by shard 2's row, which is further along
+  CHECK(main.GetRun(b.run_id)->env_steps == 2000);
+  CHECK(main.IntegrityCheck() == "ok");
+  const uint64_t hash = ContentHash(main_path);
+  main.Merge({shard1, shard2});
+  main.Merge({shard2, shard1});
+  CHECK(main.TableCounts() == counts);
+  CHECK(ContentHash(main_path) == hash);
+}
+
+TEST_CASE("A shard of another schema version or a non-database shard is refused by name") {
+  const std::string dir = TempDir("merge_refuse");
+  const std::string main_path = dir + "/main.db";
+  const std::string old_shard = dir + "/old.db";
+  const std::string junk_shard = dir + "/junk.db";
+  { Store::Open(old_shard).UpsertRun(MakeRun("A", 1)); }
+  RawExec(old_shard, "PRAGMA user_version = " + std::to_string(kSchemaVersion + 1));
+  std::ofstream(junk_shard) << "not a database at all, just some text that is long enough\n";
+  Store main = Store::Open(main_path);
+  for (const std::string& shard : {old_shard, junk_shard, dir + "/missing.db"}) {
+    INFO(shard);
+    try {
+      main.Merge({shard});
+      FAIL("the shard was merged");
+    } catch (const core::RuntimeError& e) {
+      CHECK_THAT(std::string(e.what()), Catch::Contains(shard));
+    }
+  }
+  CHECK(main.TableCounts().at("runs") == 0);
+  // the connection is still usable: the shard was detached
+  const std::string good = dir + "/good.db";
+  { Store::Open(good).UpsertRun(MakeRun("B", 1)); }
+  main.Merge({good});
+  CHECK(main.TableCounts().at("runs") == 1);
+}
+
+TEST_CASE("ExportCsv writes one CSV per table with a header row and RFC 4180 quoting") {
+  const std::string dir = TempDir("csv");
+  Store store = Store::Open(dir + "/qwr.db");
+  RunRecord run = MakeRun("Toy", 7);
+  run.label = "a,b \"quoted\"\nsecond line";
+  store.UpsertRun(run);
+  IterationRecord it = MakeIteration(1);
+  it.stats = {{"loss", 0.1}};
+  store.RecordIteration(run.run_id, it);
+  store.ExportCsv(dir + "/csv");
+  for (const std::string& table : Store::TableNames()) {
+    CHECK(fs::exists(dir + "/csv/" + table + ".csv"));
+  }
+  const std::string runs_csv = core::ReadFile(dir + "/csv/runs.csv");
+  CHECK(runs_csv.rfind("run_id,algo,preset,label,env,suite,seed,settings,", 0) == 0);
+  CHECK_THAT(runs_csv, Catch::Contains(",\"a,b \"\"quoted\"\"\nsecond line\","));
+  // settings hold a newline, so they are quoted too
+  CHECK_THAT(runs_csv, Catch::Contains("\"n_iterations=3\nn_samples=8\""));
+  const std::string stats_csv = core::ReadFile(dir + "/csv/iteration_stats.csv");
+  // 0.1 is written in the shortest form that reads back to the same double
+  CHECK(stats_csv ==
+        "run_id,iteration,env_steps,key,value\r\n" + run.run_id + ",1,1000,loss,0.1\r\n");
+  const std::string sweeps_csv = core::ReadFile(dir + "/csv/sweeps.csv");
+  CHECK(sweeps_csv == "name,file_path,spec,created\r\n");
+}
+
+TEST_CASE("A scoped transaction commits only when asked and rolls back otherwise") {
+  const std::string path = TempDir("tx") + "/qwr.db";
+  Store store = Store::Open(path);
+  {
+    Transaction tx(store);
+    store.UpsertRun(MakeRun("A", 1));
+  }
+  CHECK(store.Runs().empty());
+  {
+    Transaction tx(store);
+    store.UpsertRun(MakeRun("A", 1));
+    store.UpsertRun(MakeRun("B", 1));
+    tx.Commit();
+  }
+  CHECK(store.Runs().size() == 2);
+}
+
+TEST_CASE("NaN returns and statistics are stored and read back as NaN") {
+  const std::string path = TempDir("nan") + "/qwr.db";
+  Store store = Store::Open(path);
+  const RunRecord run = store.UpsertRun(MakeRun("Toy", 1));
+  IterationRecord it = MakeIteration(1);
+  it.eval->mean_return = std::nan("");
+  it.stats = {{"loss", std::nan("")}};
+  store.RecordIteration(run.run_id, it);
+  CHECK(std::isnan(store.Evals(run.run_id).at(0).mean_return));
+  CHECK(std::isnan(store.IterationStats(run.run_id).at(0).value));
+}
+
+}  // namespace
+}  // namespace qwr::db

@@ -37,8 +37,8 @@ void DeclarePolicyParams(core::ParamSpec<S>& spec) {
 
 template <typename S>
 PolicySettings PolicyOf(const S& s) {
-  return {s.hidden, s.policy_std, s.learned_std, s.policy_arch, s.fourier_features,
-          s.fourier_bandwidth};
+  return {s.hidden,      s.policy_std,       s.learned_std,
+          s.policy_arch, s.fourier_features, s.fourier_bandwidth};
 }
 
 }  // namespace qwr::algorithms

@@ -42,8 +42,8 @@ const std::vector<Entry>& Entries() {
   // one line per algorithm; the order is the order `qwr algos` prints
   static const std::vector<Entry> entries = {
       MakeEntry<random::RandomSettings, random::RandomAgent>(
-          "random", "uniform random actions (baseline and behaviour policy)",
-          random::RandomSpec(), random::RandomPresets()),
+          "random", "uniform random actions (baseline and behaviour policy)", random::RandomSpec(),
+          random::RandomPresets()),
   };
   return entries;
 }

@@ -25,8 +25,8 @@ struct AlgoDescription {
 // A fully resolved configuration: defaults → preset → per-env preset → overrides.
 struct AlgoConfig {
   std::string algo, preset, env, suite;
-  std::string settings;          // canonical key=value text of every parameter (run-id input)
-  int64_t default_budget = 0;    // the preset's budget in env steps
+  std::string settings;        // canonical key=value text of every parameter (run-id input)
+  int64_t default_budget = 0;  // the preset's budget in env steps
 };
 
 std::vector<std::string> AlgoNames();

@@ -22,8 +22,8 @@ uint64_t Hash64(std::string_view bytes) { return Hasher().Add(bytes).Digest(); }
 
 std::string Hex64(uint64_t value) { return fmt::format("{:016x}", value); }
 
-std::string RunId(std::string_view algo, std::string_view canonical_settings,
-                  std::string_view env, uint64_t seed) {
+std::string RunId(std::string_view algo, std::string_view canonical_settings, std::string_view env,
+                  uint64_t seed) {
   Hasher h;
   // lengths first, so that field boundaries cannot shift
   for (std::string_view field : {algo, canonical_settings, env}) h.Add(field.size()).Add(field);

@@ -37,8 +37,8 @@ std::string Hex64(uint64_t value);
 // The deterministic run id: 16 hex digits of the hash of algorithm name, the canonical resolved
 // settings text (ParamSpec::Canonical, which excludes the budget), environment name and seed.
 // Part of the database format: never change it.
-std::string RunId(std::string_view algo, std::string_view canonical_settings,
-                  std::string_view env, uint64_t seed);
+std::string RunId(std::string_view algo, std::string_view canonical_settings, std::string_view env,
+                  uint64_t seed);
 
 }  // namespace qwr::core
 

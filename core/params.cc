@@ -34,12 +34,11 @@ int ParseIntValue(std::string_view key, std::string_view text, int lo, int hi) {
   long long v = 0;
   const auto [ptr, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
   if (t.empty() || ec != std::errc() || ptr != t.data() + t.size()) {
-    throw UsageError(fmt::format("parameter '{}' expects an integer in [{}, {}], got '{}'", key,
-                                 lo, hi, text));
+    throw UsageError(
+        fmt::format("parameter '{}' expects an integer in [{}, {}], got '{}'", key, lo, hi, text));
   }
   if (v < lo || v > hi) {
-    throw UsageError(
-        fmt::format("parameter '{}' = {} is out of range [{}, {}]", key, v, lo, hi));
+    throw UsageError(fmt::format("parameter '{}' = {} is out of range [{}, {}]", key, v, lo, hi));
   }
   return static_cast<int>(v);
 }

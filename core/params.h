@@ -69,43 +69,45 @@ class ParamSpec {
 
   ParamSpec& Int(std::string name, int S::*field, int lo, int hi, std::string doc) {
     const std::string range = "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
-    return Add(std::move(name), "int", range, std::move(doc),
-               [=](S& s, std::string_view key, std::string_view v) {
-                 s.*field = ParseIntValue(key, v, lo, hi);
-               },
-               [=](const S& s) { return std::to_string(s.*field); });
+    return Add(
+        std::move(name), "int", range, std::move(doc),
+        [=](S& s, std::string_view key, std::string_view v) {
+          s.*field = ParseIntValue(key, v, lo, hi);
+        },
+        [=](const S& s) { return std::to_string(s.*field); });
   }
   ParamSpec& Double(std::string name, double S::*field, double lo, double hi, std::string doc) {
     const std::string range = "[" + FormatDouble(lo) + ", " + FormatDouble(hi) + "]";
-    return Add(std::move(name), "double", range, std::move(doc),
-               [=](S& s, std::string_view key, std::string_view v) {
-                 s.*field = ParseDoubleValue(key, v, lo, hi);
-               },
-               [=](const S& s) { return FormatDouble(s.*field); });
+    return Add(
+        std::move(name), "double", range, std::move(doc),
+        [=](S& s, std::string_view key, std::string_view v) {
+          s.*field = ParseDoubleValue(key, v, lo, hi);
+        },
+        [=](const S& s) { return FormatDouble(s.*field); });
   }
   ParamSpec& Bool(std::string name, bool S::*field, std::string doc) {
-    return Add(std::move(name), "bool", "true|false", std::move(doc),
-               [=](S& s, std::string_view key, std::string_view v) {
-                 s.*field = ParseBoolValue(key, v);
-               },
-               [=](const S& s) { return std::string(s.*field ? "true" : "false"); });
+    return Add(
+        std::move(name), "bool", "true|false", std::move(doc),
+        [=](S& s, std::string_view key, std::string_view v) { s.*field = ParseBoolValue(key, v); },
+        [=](const S& s) { return std::string(s.*field ? "true" : "false"); });
   }
   ParamSpec& IntList(std::string name, std::vector<int> S::*field, int lo, int hi,
                      std::string doc) {
-    const std::string range = "comma-separated, each in [" + std::to_string(lo) + ", " +
-                              std::to_string(hi) + "]";
-    return Add(std::move(name), "int-list", range, std::move(doc),
-               [=](S& s, std::string_view key, std::string_view v) {
-                 s.*field = ParseIntListValue(key, v, lo, hi);
-               },
-               [=](const S& s) {
-                 std::string out;
-                 for (size_t i = 0; i < (s.*field).size(); ++i) {
-                   if (i) out += ",";
-                   out += std::to_string((s.*field)[i]);
-                 }
-                 return out;
-               });
+    const std::string range =
+        "comma-separated, each in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+    return Add(
+        std::move(name), "int-list", range, std::move(doc),
+        [=](S& s, std::string_view key, std::string_view v) {
+          s.*field = ParseIntListValue(key, v, lo, hi);
+        },
+        [=](const S& s) {
+          std::string out;
+          for (size_t i = 0; i < (s.*field).size(); ++i) {
+            if (i) out += ",";
+            out += std::to_string((s.*field)[i]);
+          }
+          return out;
+        });
   }
   template <typename E>
   ParamSpec& Enum(std::string name, E S::*field, std::vector<std::pair<std::string, E>> choices,
@@ -113,24 +115,25 @@ class ParamSpec {
     std::vector<std::string> names;
     for (const auto& c : choices) names.push_back(c.first);
     const std::string range = Join(names, "|");
-    return Add(std::move(name), "enum", range, std::move(doc),
-               [=](S& s, std::string_view key, std::string_view v) {
-                 for (const auto& c : choices) {
-                   if (c.first == v) {
-                     s.*field = c.second;
-                     return;
-                   }
-                 }
-                 throw UsageError("parameter '" + std::string(key) + "': '" + std::string(v) +
-                                  "' is not one of " + range + " (did you mean '" +
-                                  Nearest(v, names) + "'?)");
-               },
-               [=](const S& s) {
-                 for (const auto& c : choices) {
-                   if (c.second == s.*field) return c.first;
-                 }
-                 return std::string("?");
-               });
+    return Add(
+        std::move(name), "enum", range, std::move(doc),
+        [=](S& s, std::string_view key, std::string_view v) {
+          for (const auto& c : choices) {
+            if (c.first == v) {
+              s.*field = c.second;
+              return;
+            }
+          }
+          throw UsageError("parameter '" + std::string(key) + "': '" + std::string(v) +
+                           "' is not one of " + range + " (did you mean '" + Nearest(v, names) +
+                           "'?)");
+        },
+        [=](const S& s) {
+          for (const auto& c : choices) {
+            if (c.second == s.*field) return c.first;
+          }
+          return std::string("?");
+        });
   }
 
   // Sets one parameter from text; UsageError for unknown keys (naming the nearest) and bad values.

@@ -23,9 +23,12 @@ std::string CompilerString() {
 }  // namespace
 
 std::vector<std::pair<std::string, std::string>> Provenance::Items() const {
-  return {{"code_version", code_version}, {"compiler", compiler},
-          {"build_flags", build_flags},   {"mujoco_version", mujoco_version},
-          {"cpu_model", cpu_model},       {"cpu_flags", cpu_flags},
+  return {{"code_version", code_version},
+          {"compiler", compiler},
+          {"build_flags", build_flags},
+          {"mujoco_version", mujoco_version},
+          {"cpu_model", cpu_model},
+          {"cpu_flags", cpu_flags},
           {"host", host}};
 }
 
@@ -36,8 +39,8 @@ Provenance CollectProvenance() {
   p.build_flags = QWR_BUILD_FLAGS;
   p.mujoco_version = QWR_MUJOCO_VERSION;
   // the SIMD-relevant subset of the CPU flags, in a fixed order
-  static const char* kInteresting[] = {"sse4_2", "avx", "avx2", "fma", "avx512f", "avx512bw",
-                                       "avx512vl", "avx512_vnni", "amx_tile"};
+  static const char* kInteresting[] = {"sse4_2",   "avx",      "avx2",        "fma",     "avx512f",
+                                       "avx512bw", "avx512vl", "avx512_vnni", "amx_tile"};
   std::ifstream cpuinfo("/proc/cpuinfo");
   std::string line;
   std::set<std::string> flags;

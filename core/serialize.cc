@@ -42,9 +42,7 @@ void Reader::Need(uint64_t n) const {
   }
 }
 
-void Reader::Fail(const std::string& what) const {
-  throw RuntimeError(source_ + ": " + what);
-}
+void Reader::Fail(const std::string& what) const { throw RuntimeError(source_ + ": " + what); }
 
 void WriteFileAtomic(const std::string& path, std::string_view bytes) {
   namespace fs = std::filesystem;

@@ -66,8 +66,9 @@ class Reader {
   template <typename T>
   void ArrayInto(std::span<T> out) {
     const uint64_t n = U64();
-    if (n != out.size()) Fail("array of " + std::to_string(n) + " values where " +
-                              std::to_string(out.size()) + " were expected");
+    if (n != out.size())
+      Fail("array of " + std::to_string(n) + " values where " + std::to_string(out.size()) +
+           " were expected");
     Raw(out.data(), n * sizeof(T));
   }
   void Raw(void* data, size_t n) {

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "core/interrupt.h"
+
 namespace qwr::harness {
 namespace {
 
@@ -23,9 +25,6 @@ Experiment::Experiment(std::unique_ptr<envs::Env> env, std::unique_ptr<envs::Env
       buffer_(env_->spec().spaces().obs_size(), env_->spec().action.size(),
               agent_->dist_param_size(), agent_->schedule().capacity),
       env_rng_(core::Rng::Derive(options.seed, "env")) {
-  // the same evaluation starts after every iteration, from a stream of their own
-  core::Rng eval_rng = core::Rng::Derive(options.seed, "eval");
-  for (int i = 0; i < options_.eval_episodes; ++i) eval_seeds_.push_back(eval_rng.NextU64());
   action_.resize(env_->spec().action.size());
   clipped_.resize(action_.size());
   dist_.resize(agent_->dist_param_size());
@@ -41,13 +40,14 @@ void Experiment::StartEpisode() {
 void Experiment::Collect(int steps, IterationResult& result) {
   const core::ActionSpace& space = env_->spec().action;
   for (int i = 0; i < steps; ++i) {
+    core::ThrowIfStopRequested();
     if (!episode_open_) StartEpisode();
     const std::span<const double> obs = env_->obs();
     agent_->Act(obs, algorithms::ActMode::kExplore, action_, dist_);
     // the buffer stores the action as sampled; the env receives it clipped to the box
     for (size_t d = 0; d < action_.size(); ++d) {
-      clipped_[d] = space.discrete() ? action_[d]
-                                     : std::clamp(action_[d], space.low[d], space.high[d]);
+      clipped_[d] =
+          space.discrete() ? action_[d] : std::clamp(action_[d], space.low[d], space.high[d]);
     }
     scratch_obs_.assign(obs.begin(), obs.end());
     // the env overwrites its observation when stepping; the buffer needs the one acted on
@@ -63,7 +63,8 @@ void Experiment::Collect(int steps, IterationResult& result) {
         agent_->Act(step.obs, algorithms::ActMode::kDeterministic, action_, dist_);
         buffer_.AddFinal(step.obs, dist_);
       }
-      result.episodes.push_back({episode_return_, episode_length_, env_steps_, step.truncated});
+      result.episodes.push_back(
+          {episodes_done_++, episode_return_, episode_length_, env_steps_, step.truncated});
       episode_open_ = false;
     }
   }
@@ -78,7 +79,10 @@ EvalResult Experiment::Evaluate(int episodes) {
   std::vector<double> clipped(action_.size());
   const core::ActionSpace& space = eval_env_->spec().action;
   for (int e = 0; e < episodes; ++e) {
-    std::span<const double> obs = eval_env_->Reset(eval_seeds_[e % eval_seeds_.size()]);
+    core::ThrowIfStopRequested();
+    // the same evaluation starts after every iteration: episode e of stream "eval/e"
+    const uint64_t seed = core::Rng::Derive(options_.seed, "eval/" + std::to_string(e)).NextU64();
+    std::span<const double> obs = eval_env_->Reset(seed);
     double ret = 0;
     while (true) {
       agent_->Act(obs, algorithms::ActMode::kDeterministic, action, dist);
@@ -134,6 +138,7 @@ void Experiment::Save(core::Writer& out) const {
   out.Tag("experiment");
   out.I64(iteration_);
   out.I64(env_steps_);
+  out.I64(episodes_done_);
   out.U8(episode_open_);
   out.F64(episode_return_);
   out.I64(episode_length_);
@@ -147,6 +152,7 @@ void Experiment::Load(core::Reader& in) {
   in.Tag("experiment");
   iteration_ = static_cast<int>(in.I64());
   env_steps_ = in.I64();
+  episodes_done_ = in.I64();
   episode_open_ = in.U8() != 0;
   episode_return_ = in.F64();
   episode_length_ = static_cast<int>(in.I64());

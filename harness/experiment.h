@@ -22,6 +22,7 @@ struct ExperimentOptions {
 };
 
 struct EpisodeRecord {
+  int64_t index = 0;  // 0, 1, 2, ... over the whole run
   double ret = 0;
   int length = 0;
   int64_t end_env_steps = 0;  // training env steps when the episode ended
@@ -34,8 +35,8 @@ struct EvalResult {
 };
 
 struct IterationResult {
-  int iteration = 0;       // 0-based index of the iteration just finished
-  int64_t env_steps = 0;   // training env steps after it
+  int iteration = 0;      // 0-based index of the iteration just finished
+  int64_t env_steps = 0;  // training env steps after it
   EvalResult eval;
   std::vector<EpisodeRecord> episodes;  // training episodes that ended in this iteration
   algorithms::IterationStats stats;     // the agent's diagnostics plus time split
@@ -74,9 +75,9 @@ class Experiment {
   ExperimentOptions options_;
   algorithms::replay::ReplayBuffer buffer_;
   core::Rng env_rng_;
-  std::vector<uint64_t> eval_seeds_;
   int iteration_ = 0;
   int64_t env_steps_ = 0;
+  int64_t episodes_done_ = 0;
   bool episode_open_ = false;
   double episode_return_ = 0;
   int episode_length_ = 0;

@@ -14,30 +14,30 @@ enum class Optimizer { kSgd, kAdam };
 // AWR hyperparameters; defaults are the reference code's default column (`peng` adds the
 // per-environment values).
 struct AwrSettings {
-  int steps_per_iteration = 2048;  // samples_per_iter
-  int replay_steps = 50000;        // FIFO replay buffer size in steps
-  int critic_steps = 500;          // critic minibatch steps per 2048 new samples
-  int actor_steps = 1000;          // actor minibatch steps per 2048 new samples
+  int steps_per_iteration = 2048;     // samples_per_iter
+  int replay_steps = 50000;           // FIFO replay buffer size in steps
+  int critic_steps = 500;             // critic minibatch steps per 2048 new samples
+  int actor_steps = 1000;             // actor minibatch steps per 2048 new samples
   bool scale_steps_with_data = true;  // steps = ceil(steps * new_samples / 2048) (reference code)
-  int batch_size = 256;            // critic and actor minibatch
-  double critic_lr = 0.01;         // critic_stepsize
-  double actor_lr = 5e-5;          // actor_stepsize
+  int batch_size = 256;               // critic and actor minibatch
+  double critic_lr = 0.01;            // critic_stepsize
+  double actor_lr = 5e-5;             // actor_stepsize
   Optimizer optimizer = Optimizer::kSgd;  // SGD with momentum (reference) or Adam (matched)
-  double momentum = 0.9;           // SGD momentum
-  double grad_clip = 0;            // global gradient-norm clip (0: off; matched uses 50)
-  double gamma = 0.99;             // discount
-  double td_lambda = 0.95;         // lambda of the TD(lambda) returns
-  double beta = 1.0;               // temperature on normalized advantages
-  double weight_clip = 20;         // clip of the advantage weights
-  double action_bound_penalty = 10;  // weight of the penalty on Gaussian means outside the box
-  std::vector<int> hidden = {128, 64};  // hidden layers of the actor and critic
-  int normalizer_samples = 300000;  // observations fed to the running normalizer, then frozen
+  double momentum = 0.9;                  // SGD momentum
+  double grad_clip = 0;                   // global gradient-norm clip (0: off; matched uses 50)
+  double gamma = 0.99;                    // discount
+  double td_lambda = 0.95;                // lambda of the TD(lambda) returns
+  double beta = 1.0;                      // temperature on normalized advantages
+  double weight_clip = 20;                // clip of the advantage weights
+  double action_bound_penalty = 10;       // weight of the penalty on Gaussian means outside the box
+  std::vector<int> hidden = {128, 64};    // hidden layers of the actor and critic
+  int normalizer_samples = 300000;        // observations fed to the running normalizer, then frozen
   // actor parameterization (see policy_settings.h)
-  double policy_std = 0.2;             // action_std (fixed, non-trainable in the reference)
-  bool learned_std = false;            // learn a state-independent log-std instead
+  double policy_std = 0.2;                    // action_std (fixed, non-trainable in the reference)
+  bool learned_std = false;                   // learn a state-independent log-std instead
   PolicyArch policy_arch = PolicyArch::kMlp;  // mlp or fourier
-  int fourier_features = 1024;         // fourier: number of features
-  double fourier_bandwidth = 10.0;     // fourier: std of the projection
+  int fourier_features = 1024;                // fourier: number of features
+  double fourier_bandwidth = 10.0;            // fourier: std of the projection
 };
 
 const core::ParamSpec<AwrSettings>& AwrSpec();

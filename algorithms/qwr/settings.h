@@ -15,34 +15,34 @@ enum class Aggregate { kAvg, kMax, kLogSumExp };
 // QWR hyperparameters; defaults are the `paper` preset (appendix A.1 and the trax code at
 // commit c0beb392; see specs/qwr.md).
 struct QwrSettings {
-  int steps_per_iteration = 1000;  // env steps collected per iteration
-  int n_replay_epochs = 50;        // the buffer holds the last this many iterations
-  int n_critic_steps = 3000;       // critic updates per iteration
-  int update_frequency = 100;      // critic steps between hard target-network syncs
-  int n_actor_steps = 3000;        // actor updates per iteration
-  int n_samples = 8;               // actions drawn from the stored mu per state (k)
-  int margin = 3;                  // multi-step horizon T of the TD(lambda) targets
-  double td_lambda = 0.95;         // lambda of the TD(lambda) targets
-  double gamma = 0.99;             // discount
-  int batch_size = 256;            // states per critic and actor step
-  double critic_lr = 5e-4;         // Adam learning rate of the critic
-  double actor_lr = 1e-4;          // Adam learning rate of the actor
-  double grad_clip = 50;           // global gradient-norm clip of both optimizers
+  int steps_per_iteration = 1000;               // env steps collected per iteration
+  int n_replay_epochs = 50;                     // the buffer holds the last this many iterations
+  int n_critic_steps = 3000;                    // critic updates per iteration
+  int update_frequency = 100;                   // critic steps between hard target-network syncs
+  int n_actor_steps = 3000;                     // actor updates per iteration
+  int n_samples = 8;                            // actions drawn from the stored mu per state (k)
+  int margin = 3;                               // multi-step horizon T of the TD(lambda) targets
+  double td_lambda = 0.95;                      // lambda of the TD(lambda) targets
+  double gamma = 0.99;                          // discount
+  int batch_size = 256;                         // states per critic and actor step
+  double critic_lr = 5e-4;                      // Adam learning rate of the critic
+  double actor_lr = 1e-4;                       // Adam learning rate of the actor
+  double grad_clip = 50;                        // global gradient-norm clip of both optimizers
   Aggregate aggregate = Aggregate::kLogSumExp;  // F of the critic target
-  double temperature = 1.0;        // tau of the log-sum-exp aggregate (on reward-unit Q)
-  double beta = 1.0;               // temperature of the advantage weights
-  double w_max = 20;               // clip of the advantage weights
-  bool normalize_advantages = true;  // (adv - mean) / (std + 1e-5) over the batch (trax)
-  bool scale_value_targets = true;   // Q in reward units: network output times 1/(1-gamma)
+  double temperature = 1.0;              // tau of the log-sum-exp aggregate (on reward-unit Q)
+  double beta = 1.0;                     // temperature of the advantage weights
+  double w_max = 20;                     // clip of the advantage weights
+  bool normalize_advantages = true;      // (adv - mean) / (std + 1e-5) over the batch (trax)
+  bool scale_value_targets = true;       // Q in reward units: network output times 1/(1-gamma)
   std::vector<int> hidden = {256, 256};  // hidden layers of the actor and critic bodies
-  int normalizer_samples = 300000;  // observations fed to the running normalizer, then frozen
-  bool target_cache = false;        // compute V_F of buffer states once per target sync
+  int normalizer_samples = 300000;       // observations fed to the running normalizer, then frozen
+  bool target_cache = false;             // compute V_F of buffer states once per target sync
   // actor parameterization (see policy_settings.h)
-  double policy_std = 0.4;             // Gaussian std, fixed in the paper (trax)
-  bool learned_std = false;            // learn a state-independent log-std instead
+  double policy_std = 0.4;                    // Gaussian std, fixed in the paper (trax)
+  bool learned_std = false;                   // learn a state-independent log-std instead
   PolicyArch policy_arch = PolicyArch::kMlp;  // mlp or fourier
-  int fourier_features = 1024;         // fourier: number of features
-  double fourier_bandwidth = 10.0;     // fourier: std of the projection
+  int fourier_features = 1024;                // fourier: number of features
+  double fourier_bandwidth = 10.0;            // fourier: std of the projection
 };
 
 const core::ParamSpec<QwrSettings>& QwrSpec();

@@ -17,14 +17,16 @@ const core::ParamSpec<RandomSettings>& RandomSpec() {
 const std::vector<core::Preset>& RandomPresets() {
   static const std::vector<core::Preset> presets = {
       {"paper", "uniform actions, 100K steps", {}, {}, /*budget_steps=*/100000},
-      {"quick", "uniform actions, 10K steps", {}, {{"toy", {{"steps_per_iteration", "500"}}}},
+      {"quick",
+       "uniform actions, 10K steps",
+       {},
+       {{"toy", {{"steps_per_iteration", "500"}}}},
        /*budget_steps=*/10000},
   };
   return presets;
 }
 
-RandomAgent::RandomAgent(const RandomSettings& settings, const core::Spaces& spaces,
-                         uint64_t seed)
+RandomAgent::RandomAgent(const RandomSettings& settings, const core::Spaces& spaces, uint64_t seed)
     : settings_(settings), spaces_(spaces), rng_(core::Rng::Derive(seed, "agent")) {}
 
 int RandomAgent::dist_param_size() const {

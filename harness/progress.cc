@@ -1,0 +1,50 @@
+#include "harness/progress.h"
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <cmath>
+
+namespace qwr::harness {
+
+Progress::Progress(std::FILE* out, int tty)
+    : out_(out), tty_(tty >= 0 ? tty != 0 : ::isatty(::fileno(out)) != 0) {}
+
+Progress::~Progress() { Finish(); }
+
+std::string FormatDuration(double seconds) {
+  if (!std::isfinite(seconds) || seconds < 0) return "?";
+  const long s = std::lround(seconds);
+  if (s >= 3600) return fmt::format("{}h{:02}m", s / 3600, (s % 3600) / 60);
+  if (s >= 60) return fmt::format("{}m{:02}s", s / 60, s % 60);
+  return fmt::format("{}s", s);
+}
+
+void Progress::Update(double done, double total, const std::string& unit,
+                      const std::string& status) {
+  const auto now = std::chrono::steady_clock::now();
+  if (start_done_ < 0) {
+    start_done_ = done;
+    start_ = now;
+  }
+  const double elapsed = std::chrono::duration<double>(now - start_).count();
+  const double rate = elapsed > 0 ? (done - start_done_) / elapsed : 0;
+  const double eta = rate > 0 ? (total - done) / rate : NAN;
+  const std::string line = fmt::format("{} | {:.0f}/{:.0f} {} | {:.1f} {}/s | ETA {}", status, done,
+                                       total, unit, rate, unit, FormatDuration(eta));
+  if (tty_) {
+    std::fprintf(out_, "\r\033[K%s", line.c_str());
+    line_open_ = true;
+  } else {
+    std::fprintf(out_, "%s\n", line.c_str());
+  }
+  std::fflush(out_);
+}
+
+void Progress::Finish() {
+  if (line_open_) std::fprintf(out_, "\n");
+  line_open_ = false;
+  std::fflush(out_);
+}
+
+}  // namespace qwr::harness

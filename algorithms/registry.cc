@@ -2,6 +2,8 @@
 
 #include <functional>
 
+#include "algorithms/awr/awr_agent.h"
+#include "algorithms/qwr/qwr_agent.h"
 #include "algorithms/random/random_agent.h"
 #include "core/strings.h"
 
@@ -41,6 +43,12 @@ Entry MakeEntry(std::string name, std::string doc, const core::ParamSpec<S>& spe
 const std::vector<Entry>& Entries() {
   // one line per algorithm; the order is the order `qwr algos` prints
   static const std::vector<Entry> entries = {
+      MakeEntry<qwr::QwrSettings, qwr::QwrAgent>(
+          "qwr", "Q-Value Weighted Regression (Kozakowski et al. 2021), Algorithm 2",
+          qwr::QwrSpec(), qwr::QwrPresets()),
+      MakeEntry<awr::AwrSettings, awr::AwrAgent>(
+          "awr", "Advantage-Weighted Regression (Peng et al. 2019)", awr::AwrSpec(),
+          awr::AwrPresets()),
       MakeEntry<random::RandomSettings, random::RandomAgent>(
           "random", "uniform random actions (baseline and behaviour policy)", random::RandomSpec(),
           random::RandomPresets()),

@@ -295,8 +295,12 @@ double Store::Now() const { return options_.clock ? options_.clock() : RealTimeN
 
 Store Store::Open(const std::string& path, StoreOptions options) {
   Store store(path, std::move(options));
-  const int rc = sqlite3_open_v2(path.c_str(), &store.db_,
-                                 SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr);
+  if (!store.options_.create_if_missing && !std::filesystem::exists(path)) {
+    store.Fail("no such file");
+  }
+  const int flags =
+      SQLITE_OPEN_READWRITE | (store.options_.create_if_missing ? SQLITE_OPEN_CREATE : 0);
+  const int rc = sqlite3_open_v2(path.c_str(), &store.db_, flags, nullptr);
   if (rc != SQLITE_OK) {
     const std::string msg = store.db_ ? sqlite3_errmsg(store.db_) : sqlite3_errstr(rc);
     store.Fail(fmt::format("cannot open: {}", msg));
@@ -331,8 +335,10 @@ int Store::UserVersion() {
 
 void Store::Migrate() {
   const auto& steps = Migrations();
-  const int target = static_cast<int>(steps.size());
-  static_assert(kSchemaVersion >= 1);
+  const int target = kSchemaVersion;
+  if (static_cast<int>(steps.size()) != target) {
+    Fail(fmt::format("this build has {} migrations for schema version {}", steps.size(), target));
+  }
   auto refuse_newer = [&](int version) {
     if (version > target) {
       Fail(fmt::format(
@@ -477,22 +483,29 @@ LeaseResult Store::AcquireLease(const std::string& run_id, const std::string& ho
 }
 
 bool Store::Heartbeat(const std::string& run_id, const std::string& host, int64_t pid) {
+  Transaction tx(*this);
   Stmt s = Prepare(
       "UPDATE runs SET lease_heartbeat = ?4 WHERE run_id = ?1 AND lease_host = ?2 AND "
       "lease_pid = ?3");
   s.Bind(1, run_id).Bind(2, host).Bind(3, pid).Bind(4, Now()).Run();
-  return sqlite3_changes(db_) == 1;
+  const bool changed = sqlite3_changes(db_) == 1;
+  tx.Commit();
+  return changed;
 }
 
 bool Store::ReleaseLease(const std::string& run_id, const std::string& host, int64_t pid) {
+  Transaction tx(*this);
   Stmt s = Prepare(
       "UPDATE runs SET lease_host = '', lease_pid = 0, lease_heartbeat = 0 WHERE run_id = ?1 AND "
       "lease_host = ?2 AND lease_pid = ?3");
   s.Bind(1, run_id).Bind(2, host).Bind(3, pid).Run();
-  return sqlite3_changes(db_) == 1;
+  const bool changed = sqlite3_changes(db_) == 1;
+  tx.Commit();
+  return changed;
 }
 
 void Store::SetStatus(const std::string& run_id, RunStatus status, const std::string& message) {
+  Transaction tx(*this);
   Stmt s = Prepare(
       "UPDATE runs SET status = ?2, message = ?3, "
       "started = CASE WHEN ?2 = 'running' AND started = 0 THEN ?4 ELSE started END, "
@@ -500,18 +513,23 @@ void Store::SetStatus(const std::string& run_id, RunStatus status, const std::st
       "WHERE run_id = ?1");
   s.Bind(1, run_id).Bind(2, StatusName(status)).Bind(3, message).Bind(4, Now()).Run();
   if (sqlite3_changes(db_) != 1) Fail(fmt::format("no run {} to set the status of", run_id));
+  tx.Commit();
 }
 
 void Store::SetBudget(const std::string& run_id, int64_t budget_steps) {
+  Transaction tx(*this);
   Stmt s = Prepare("UPDATE runs SET budget_steps = ?2 WHERE run_id = ?1");
   s.Bind(1, run_id).Bind(2, budget_steps).Run();
   if (sqlite3_changes(db_) != 1) Fail(fmt::format("no run {} to set the budget of", run_id));
+  tx.Commit();
 }
 
 void Store::SetProvenance(const std::string& run_id, const std::string& provenance) {
+  Transaction tx(*this);
   Stmt s = Prepare("UPDATE runs SET provenance = ?2 WHERE run_id = ?1");
   s.Bind(1, run_id).Bind(2, provenance).Run();
   if (sqlite3_changes(db_) != 1) Fail(fmt::format("no run {} to set the provenance of", run_id));
+  tx.Commit();
 }
 
 void Store::RecordIteration(const std::string& run_id, const IterationRecord& r) {
@@ -655,6 +673,7 @@ std::vector<IterationRow> Store::Iterations(const std::string& run_id) {
 }
 
 void Store::UpsertSweep(const SweepRecord& sweep) {
+  Transaction tx(*this);
   Stmt s = Prepare(
       "INSERT INTO sweeps (name, file_path, spec, created) VALUES (?1, ?2, ?3, ?4) "
       "ON CONFLICT (name) DO UPDATE SET file_path = excluded.file_path, spec = excluded.spec");
@@ -663,6 +682,7 @@ void Store::UpsertSweep(const SweepRecord& sweep) {
       .Bind(3, sweep.spec)
       .Bind(4, sweep.created != 0 ? sweep.created : Now())
       .Run();
+  tx.Commit();
 }
 
 std::optional<SweepRecord> Store::GetSweep(const std::string& name) {
@@ -698,8 +718,13 @@ void Store::MergeOne(const std::string& shard) {
   }
   // ATTACH cannot run inside a transaction; DETACH on every way out
   {
-    Stmt s = Prepare("ATTACH DATABASE ?1 AS shard");
-    s.Bind(1, shard).Run();
+    sqlite3_stmt* raw = nullptr;
+    int rc = sqlite3_prepare_v2(db_, "ATTACH DATABASE ?1 AS shard", -1, &raw, nullptr);
+    if (rc == SQLITE_OK) rc = sqlite3_bind_text(raw, 1, shard.c_str(), -1, SQLITE_TRANSIENT);
+    if (rc == SQLITE_OK) rc = sqlite3_step(raw);
+    const std::string err = sqlite3_errmsg(db_);
+    sqlite3_finalize(raw);
+    if (rc != SQLITE_DONE) Fail(fmt::format("cannot attach shard {}: {}", shard, err));
   }
   struct Detach {
     Store* store;

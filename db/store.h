@@ -152,23 +152,25 @@ struct SweepRecord {
 
 // Which runs ListRuns returns; unset fields match everything.
 struct RunFilter {
-  std::optional<std::string> sweep;
-  std::optional<RunStatus> status;
+  std::optional<std::string> sweep = std::nullopt;
+  std::optional<RunStatus> status = std::nullopt;
 };
 
 // The outcome of AcquireLease.
 struct LeaseResult {
   bool acquired = false;
   bool took_over = false;  // acquired from a stale or dead holder
-  std::string
-      holder;  // the previous or refusing holder, e.g. "host a pid 12 (heartbeat 3.0 s ago)"
+  // the refusing or replaced holder, e.g. "host a pid 12 (heartbeat 3.0 s ago)"
+  std::string holder;
 };
 
 // Options of Store::Open.
 struct StoreOptions {
   double busy_timeout_seconds = 30;
   // unix seconds; defaults to the real-time clock (tests inject a fake one)
-  std::function<double()> clock;
+  std::function<double()> clock = nullptr;
+  // false: a missing file is a RuntimeError instead of a new database (for read-only commands)
+  bool create_if_missing = true;
 };
 
 class Transaction;

@@ -37,10 +37,10 @@ struct ReportOptions {
   int profile_reps = 2000;      // performance profiles and probability of improvement
   int comparison_reps = 2000;   // per-env CIs of means and of differences, curve bands
   double confidence = 0.95;
-  int curve_points = 60;               // points of the common step / wall-time grid
-  int profile_points = 41;             // points of the tau grid
-  std::vector<int64_t> extra_steps;    // final-score tables also at these env steps
-  std::string reference_path;          // empty: DefaultReferencePath()
+  int curve_points = 60;                               // points of the common step / wall-time grid
+  int profile_points = 41;                             // points of the tau grid
+  std::vector<int64_t> extra_steps;                    // final-score tables also at these env steps
+  std::string reference_path;                          // empty: DefaultReferencePath()
   std::map<std::string, std::string> paper_algorithm;  // label → reference algorithm name
   std::string random_label = "Random";
   std::string behaviour_label = "Behaviour";

@@ -48,9 +48,9 @@ double ParseDouble(const std::string& s, std::string_view name, int line_no) {
 std::string DefaultReferencePath() { return QWR_REPORTS_SOURCE_DIR "/reference-results.csv"; }
 
 std::vector<ReferenceRow> ParseReference(std::string_view text, std::string_view name) {
-  static const std::vector<std::string> kHeader = {
-      "source", "suite", "env", "algorithm", "env_steps", "value", "spread", "spread_kind",
-      "runs",   "note"};
+  static const std::vector<std::string> kHeader = {"source",    "suite", "env",    "algorithm",
+                                                   "env_steps", "value", "spread", "spread_kind",
+                                                   "runs",      "note"};
   std::istringstream in{std::string(text)};
   std::string line;
   int line_no = 0;

@@ -35,15 +35,15 @@ struct RunRecord {
   std::string env;     // e.g. "Hopper"
   std::string suite;   // "mujoco", "minatar", "toy", ...
   uint64_t seed = 0;
-  std::string status;   // pending/running/done/failed/diverged/interrupted
-  std::string message;  // the failure or divergence message, if any
+  std::string status;    // pending/running/done/failed/diverged/interrupted
+  std::string message;   // the failure or divergence message, if any
   std::string settings;  // the fully resolved settings as text
   // provenance as name → value, e.g. core::Provenance::Items() ("code_version", "mujoco_version")
   std::vector<std::pair<std::string, std::string>> provenance;
   double wall_seconds = 0.0;
   double cpu_seconds = 0.0;
-  int64_t budget = 0;  // env-step budget of the run
-  std::vector<EvalPoint> evals;                 // in increasing env_steps
+  int64_t budget = 0;                          // env-step budget of the run
+  std::vector<EvalPoint> evals;                // in increasing env_steps
   std::vector<IterationStat> iteration_stats;  // in increasing iteration
 };
 

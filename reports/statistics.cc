@@ -138,11 +138,11 @@ Estimate StratifiedBootstrap(const TaskScores& scores,
   return PercentileInterval(statistic(scores), std::move(replicates), confidence);
 }
 
-Estimate BootstrapAggregate(const TaskScores& scores, Aggregate aggregate, int reps,
-                            core::Rng& rng, double confidence) {
+Estimate BootstrapAggregate(const TaskScores& scores, Aggregate aggregate, int reps, core::Rng& rng,
+                            double confidence) {
   return StratifiedBootstrap(
-      scores, [aggregate](const TaskScores& s) { return AggregateScores(s, aggregate); }, reps,
-      rng, confidence);
+      scores, [aggregate](const TaskScores& s) { return AggregateScores(s, aggregate); }, reps, rng,
+      confidence);
 }
 
 double MannWhitneyProbability(std::span<const double> x, std::span<const double> y) {
@@ -214,8 +214,8 @@ double RegularizedIncompleteBeta(double a, double b, double x) {
   if (x >= 1.0) return 1.0;
   // the continued fraction converges fast for x < (a + 1) / (a + b + 2); use symmetry otherwise
   if (x > (a + 1.0) / (a + b + 2.0)) return 1.0 - RegularizedIncompleteBeta(b, a, 1.0 - x);
-  const double log_front = std::lgamma(a + b) - std::lgamma(a) - std::lgamma(b) +
-                           a * std::log(x) + b * std::log1p(-x);
+  const double log_front =
+      std::lgamma(a + b) - std::lgamma(a) - std::lgamma(b) + a * std::log(x) + b * std::log1p(-x);
   // modified Lentz evaluation of 1 / (1 + d1 / (1 + d2 / (1 + ...)))
   constexpr double kTiny = 1e-300;
   constexpr double kEps = 1e-16;

@@ -73,8 +73,8 @@ Estimate StratifiedBootstrap(const TaskScores& scores,
                              const std::function<double(const TaskScores&)>& statistic, int reps,
                              core::Rng& rng, double confidence = 0.95);
 // AggregateScores with its stratified-bootstrap CI.
-Estimate BootstrapAggregate(const TaskScores& scores, Aggregate aggregate, int reps,
-                            core::Rng& rng, double confidence = 0.95);
+Estimate BootstrapAggregate(const TaskScores& scores, Aggregate aggregate, int reps, core::Rng& rng,
+                            double confidence = 0.95);
 
 // Mann–Whitney U / (n_x n_y): the probability that a random x beats a random y, ties 0.5.
 double MannWhitneyProbability(std::span<const double> x, std::span<const double> y);

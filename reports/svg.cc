@@ -92,6 +92,8 @@ std::string FormatNumber(double value) {
   if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
   if (value == 0.0) return "0";
   const double a = std::fabs(value);
+  // whole numbers below 10^7 in full (tick labels such as 20000, table cells such as 1758)
+  if (a < 1e7 && value == std::round(value)) return fmt::format("{:.0f}", value);
   if (a >= 1e6 || a < 1e-3) return fmt::format("{:.3g}", value);
   return fmt::format("{:.4g}", value);
 }
@@ -154,9 +156,8 @@ std::string LinePlotSvg(const PlotSpec& spec) {
       "viewBox=\"0 0 {0} {1}\" font-family=\"sans-serif\" font-size=\"11\" role=\"img\">\n"
       "<title>{2}</title>\n<rect width=\"{0}\" height=\"{1}\" fill=\"#ffffff\"/>\n",
       spec.width, height, EscapeXml(spec.title));
-  out += fmt::format(
-      "<text x=\"{}\" y=\"18\" font-size=\"13\" font-weight=\"bold\">{}</text>\n", kMarginLeft,
-      EscapeXml(spec.title));
+  out += fmt::format("<text x=\"{}\" y=\"18\" font-size=\"13\" font-weight=\"bold\">{}</text>\n",
+                     kMarginLeft, EscapeXml(spec.title));
 
   // axes, grid and ticks
   out += fmt::format(
@@ -194,10 +195,12 @@ std::string LinePlotSvg(const PlotSpec& spec) {
     const char* color = kColors[k % std::size(kColors)];
     for (auto [a, b] : FiniteSegments(s.x.size(), {&s.x, &s.lo, &s.hi})) {
       std::string points;
-      for (size_t i = a; i < b; ++i) points += fmt::format("{:.1f},{:.1f} ", px(s.x[i]), py(s.hi[i]));
+      for (size_t i = a; i < b; ++i)
+        points += fmt::format("{:.1f},{:.1f} ", px(s.x[i]), py(s.hi[i]));
       for (size_t i = b; i-- > a;) points += fmt::format("{:.1f},{:.1f} ", px(s.x[i]), py(s.lo[i]));
-      out += fmt::format("<polygon points=\"{}\" fill=\"{}\" fill-opacity=\"0.2\" stroke=\"none\"/>\n",
-                         points, color);
+      out +=
+          fmt::format("<polygon points=\"{}\" fill=\"{}\" fill-opacity=\"0.2\" stroke=\"none\"/>\n",
+                      points, color);
     }
   }
   for (size_t k = 0; k < spec.series.size(); ++k) {
@@ -205,7 +208,8 @@ std::string LinePlotSvg(const PlotSpec& spec) {
     const char* color = kColors[k % std::size(kColors)];
     for (auto [a, b] : FiniteSegments(s.x.size(), {&s.x, &s.y})) {
       std::string points;
-      for (size_t i = a; i < b; ++i) points += fmt::format("{:.1f},{:.1f} ", px(s.x[i]), py(s.y[i]));
+      for (size_t i = a; i < b; ++i)
+        points += fmt::format("{:.1f},{:.1f} ", px(s.x[i]), py(s.y[i]));
       if (b - a == 1) {
         out += fmt::format("<circle cx=\"{:.1f}\" cy=\"{:.1f}\" r=\"2.5\" fill=\"{}\"/>\n",
                            px(s.x[a]), py(s.y[a]), color);

@@ -35,7 +35,8 @@ struct PlotSpec {
 // `text` with & < > " ' replaced by entities (valid in XML and HTML text and attributes).
 std::string EscapeXml(std::string_view text);
 
-// A compact number for labels: up to 4 significant digits, 1.2e+06 style for large or tiny.
+// A compact number for labels: whole numbers below 10^7 in full, else up to 4 significant
+// digits (1.235e+07 style for large or tiny values).
 std::string FormatNumber(double value);
 
 // Round tick values covering [lo, hi] (about `target` of them, steps 1, 2 or 5 × 10^k).

@@ -1,11 +1,11 @@
 #include "sweeps/plan.h"
 
 #include <fmt/format.h>
+#include <toml++/toml.h>
 
 #include <limits>
 #include <map>
 #include <sstream>
-#include <toml++/toml.h>
 
 #include "core/error.h"
 #include "core/serialize.h"
@@ -77,8 +77,8 @@ Plan MakePlan(const Spec& spec, const Resolver& resolve) {
           try {
             r = resolve(c.algo, c.preset, c.overrides, c.env, c.seed);
           } catch (const std::exception& ex) {
-            throw core::UsageError(fmt::format("{}: entry '{}' on {}: {}", e.where, label, env,
-                                               ex.what()));
+            throw core::UsageError(
+                fmt::format("{}: entry '{}' on {}: {}", e.where, label, env, ex.what()));
           }
           c.settings = std::move(r.settings);
           c.run_id = std::move(r.run_id);
@@ -105,8 +105,8 @@ std::string ManifestText(const Plan& plan) {
   toml::array cells;
   for (const Cell& c : plan.cells) {
     if (c.seed > static_cast<uint64_t>(std::numeric_limits<int64_t>::max())) {
-      throw core::RuntimeError(fmt::format("cell {}: seed {} does not fit a manifest", c.index,
-                                           c.seed));
+      throw core::RuntimeError(
+          fmt::format("cell {}: seed {} does not fit a manifest", c.index, c.seed));
     }
     toml::array overrides;
     for (const auto& [k, v] : c.overrides) overrides.push_back(toml::array{k, v});
@@ -154,8 +154,8 @@ Plan ParseManifest(std::string_view text, std::string_view source) {
   const auto* cells = root.get_as<toml::array>("cell");
   const size_t n = cells ? cells->size() : 0;
   if (static_cast<int64_t>(n) != count->get()) {
-    Corrupt(source, fmt::format("holds {} cells but says count = {} (truncated?)", n,
-                                count->get()));
+    Corrupt(source,
+            fmt::format("holds {} cells but says count = {} (truncated?)", n, count->get()));
   }
   for (size_t i = 0; i < n; ++i) {
     const auto* t = (*cells)[i].as_table();
@@ -213,9 +213,9 @@ std::string DescribePlan(const Plan& plan, const std::function<bool(const Cell&)
     label_w = std::max(label_w, c.label.size());
     env_w = std::max(env_w, c.env.size());
   }
-  std::string out = fmt::format("{:>5}  {:<{}}  {:<{}}  {:>6}  {:>10}  {:<16}{}\n", "index",
-                                "label", label_w, "env", env_w, "seed", "budget", "run id",
-                                is_done ? "  status" : "");
+  std::string out =
+      fmt::format("{:>5}  {:<{}}  {:<{}}  {:>6}  {:>10}  {:<16}{}\n", "index", "label", label_w,
+                  "env", env_w, "seed", "budget", "run id", is_done ? "  status" : "");
   int done = 0;
   for (const Cell& c : plan.cells) {
     std::string status;

@@ -16,8 +16,8 @@ namespace qwr::sweeps {
 
 // One run of a sweep: what `qwr run` needs plus the identity of the run.
 struct Cell {
-  int index = 0;              // position in the plan (the Slurm array task id)
-  std::string label;          // display label, grid values appended ("QWR-LSE temperature=0.5")
+  int index = 0;      // position in the plan (the Slurm array task id)
+  std::string label;  // display label, grid values appended ("QWR-LSE temperature=0.5")
   std::string algo;
   std::string preset;         // empty: the algorithm's defaults
   core::Overrides overrides;  // entry overrides, then grid values

@@ -144,8 +144,7 @@ class Runner {
     auto last_plain = Clock::now();
     while (true) {
       // fill free slots unless stopping
-      while (!stopping_ && !pending_.empty() &&
-             static_cast<int>(running_.size()) < options_.jobs) {
+      while (!stopping_ && !pending_.empty() && static_cast<int>(running_.size()) < options_.jobs) {
         const size_t i = pending_.front();
         pending_.pop_front();
         Launch(i);
@@ -196,14 +195,15 @@ class Runner {
     if (argv.empty()) throw core::UsageError("the command builder returned an empty command");
     ++result.attempts;
 
-    const int log = ::open(result.log_path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC,
-                           0644);
+    const int log =
+        ::open(result.log_path.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
     if (log < 0) {
       throw core::RuntimeError(
           fmt::format("cannot open log '{}': {}", result.log_path, std::strerror(errno)));
     }
     std::string command_line;
-    for (const std::string& a : argv) command_line += (command_line.empty() ? "" : " ") + ShellQuote(a);
+    for (const std::string& a : argv)
+      command_line += (command_line.empty() ? "" : " ") + ShellQuote(a);
     WriteAll(log, fmt::format("=== {} cell {} ({}, {}, seed {}, run {}) attempt {}\n$ {}\n", Now(),
                               cell.index, cell.label, cell.env, cell.seed, cell.run_id,
                               result.attempts, command_line));
@@ -262,7 +262,7 @@ class Runner {
       }
       const Running r = running_[k];
       running_.erase(running_.begin() + static_cast<long>(k));
-      const int code = got < 0 ? kExecFailedCode
+      const int code = got < 0             ? kExecFailedCode
                        : WIFEXITED(status) ? WEXITSTATUS(status)
                                            : 128 + WTERMSIG(status);
       Finish(r, code, got > 0 && WIFSIGNALED(status));
@@ -275,8 +275,8 @@ class Runner {
     CellResult& result = report_.cells[r.cell];
     result.exit_code = code;
     result.seconds = std::chrono::duration<double>(Clock::now() - r.started).count();
-    const std::string name = fmt::format("cell {} ({}, {}, seed {})", cell.index, cell.label,
-                                         cell.env, cell.seed);
+    const std::string name =
+        fmt::format("cell {} ({}, {}, seed {})", cell.index, cell.label, cell.env, cell.seed);
     if (code == 0) {
       result.status = CellStatus::kDone;
       ++report_.done;
@@ -318,15 +318,16 @@ class Runner {
       const double mean = done_seconds_ / report_.done;
       double remaining = static_cast<double>(pending_.size()) * mean;
       for (const Running& r : running_) {
-        remaining += std::max(
-            0.0, mean - std::chrono::duration<double>(Clock::now() - r.started).count());
+        remaining +=
+            std::max(0.0, mean - std::chrono::duration<double>(Clock::now() - r.started).count());
       }
       eta = FormatDuration(remaining / options_.jobs);
     }
-    return fmt::format("sweep: {}/{} done ({} skipped), {} running, {} failed, {} interrupted, "
-                       "elapsed {}, ETA {}",
-                       report_.done + report_.skipped, total, report_.skipped, running_.size(),
-                       report_.failed, report_.interrupted, FormatDuration(elapsed), eta);
+    return fmt::format(
+        "sweep: {}/{} done ({} skipped), {} running, {} failed, {} interrupted, "
+        "elapsed {}, ETA {}",
+        report_.done + report_.skipped, total, report_.skipped, running_.size(), report_.failed,
+        report_.interrupted, FormatDuration(elapsed), eta);
   }
 
   void StatusLine() {
@@ -353,8 +354,8 @@ class Runner {
     std::string text = fmt::format(
         "sweep finished in {}: {} done, {} skipped (already done), {} failed, {} interrupted, "
         "{} not started\n",
-        FormatDuration(elapsed), report_.done, report_.skipped, report_.failed,
-        report_.interrupted, report_.not_started);
+        FormatDuration(elapsed), report_.done, report_.skipped, report_.failed, report_.interrupted,
+        report_.not_started);
     for (size_t i = 0; i < cells_.size(); ++i) {
       const CellResult& r = report_.cells[i];
       if (r.status != CellStatus::kFailed) continue;
@@ -390,11 +391,24 @@ int RunReport::ExitCode() const {
 std::string LogFileName(const Cell& cell) {
   std::string name = fmt::format("{}-{}-{}-{}", cell.index, cell.label, cell.env, cell.seed);
   for (char& c : name) {
-    const bool ok = std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' ||
-                    c == '-';
+    const bool ok = std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-';
     if (!ok) c = '_';
   }
   return name + ".log";
+}
+
+std::vector<std::string> QwrRunCommand(const Cell& cell, const RunCommandOptions& options) {
+  std::vector<std::string> argv = {options.qwr_binary, "run",   "--algo",
+                                   cell.algo,          "--env", cell.env};
+  if (!cell.preset.empty()) argv.insert(argv.end(), {"--preset", cell.preset});
+  for (const auto& [k, v] : cell.overrides) argv.insert(argv.end(), {"--set", k + "=" + v});
+  argv.insert(argv.end(),
+              {"--seed", std::to_string(cell.seed), "--steps", std::to_string(cell.budget_steps),
+               "--db", options.db, "--label", cell.label, "--sweep", options.sweep});
+  if (!options.checkpoint_dir.empty()) {
+    argv.insert(argv.end(), {"--checkpoint-dir", options.checkpoint_dir});
+  }
+  return argv;
 }
 
 RunReport RunCells(const std::vector<Cell>& cells, const RunnerOptions& options) {

@@ -18,8 +18,8 @@ namespace qwr::sweeps {
 
 // How to run the cells.
 struct RunnerOptions {
-  int jobs = 1;     // children running at the same time
-  int retries = 0;  // extra attempts for a failed cell (exit code other than 0, 2 and 75)
+  int jobs = 1;         // children running at the same time
+  int retries = 0;      // extra attempts for a failed cell (exit code other than 0, 2 and 75)
   std::string log_dir;  // one <index>-<label>-<env>-<seed>.log per cell; created if missing
   // the argv of a cell's child (argv[0] is looked up on PATH), e.g. {"qwr", "run", ...}
   std::function<std::vector<std::string>(const Cell&)> command;
@@ -43,8 +43,8 @@ enum class CellStatus {
 struct CellResult {
   CellStatus status = CellStatus::kNotStarted;
   int attempts = 0;
-  int exit_code = 0;      // of the last attempt; 128 + signal when killed by a signal
-  double seconds = 0.0;   // wall time of the last attempt
+  int exit_code = 0;     // of the last attempt; 128 + signal when killed by a signal
+  double seconds = 0.0;  // wall time of the last attempt
   std::string log_path;
 };
 
@@ -60,6 +60,18 @@ struct RunReport {
 // The log file name of a cell: "<index>-<label>-<env>-<seed>.log" with every character outside
 // [A-Za-z0-9._-] replaced by '_'.
 std::string LogFileName(const Cell& cell);
+
+// Where a cell's `qwr run` child writes.
+struct RunCommandOptions {
+  std::string qwr_binary;      // path of the qwr binary (e.g. /proc/self/exe resolved)
+  std::string db;              // --db
+  std::string sweep;           // --sweep: the sweep's name
+  std::string checkpoint_dir;  // --checkpoint-dir; empty: qwr's default
+};
+
+// The argv of `qwr run` for a cell: --algo, --env, --preset (when set), one --set k=v per
+// override, --seed, --steps, --db, --label, --sweep and --checkpoint-dir (when set).
+std::vector<std::string> QwrRunCommand(const Cell& cell, const RunCommandOptions& options);
 
 // Runs the cells; returns when every cell finished or, after SIGINT/SIGTERM (forwarded to the
 // children), when every running child exited. The runner's signal dispositions and mask are

@@ -20,15 +20,15 @@ namespace qwr::sweeps {
 
 // Resources and paths of the generated jobs.
 struct SlurmOptions {
-  std::string qwr_binary;     // absolute path of the qwr binary on the cluster's nodes
-  std::string db;             // the database the merge job writes into
-  int max_parallel = 0;       // P in --array=0-(N-1)%P; 0: no limit
+  std::string qwr_binary;         // absolute path of the qwr binary on the cluster's nodes
+  std::string db;                 // the database the merge job writes into
+  int max_parallel = 0;           // P in --array=0-(N-1)%P; 0: no limit
   std::string time = "24:00:00";  // --time of an array task
   int cpus_per_task = 1;
   std::string mem = "4G";
-  std::string partition;      // empty: the cluster's default
+  std::string partition;  // empty: the cluster's default
   std::string merge_time = "01:00:00";
-  std::string job_name;       // empty: "qwr-<sweep name>"
+  std::string job_name;  // empty: "qwr-<sweep name>"
 };
 
 // Writes the manifest and the three scripts into `dir` (created, with logs/ and shards/);

@@ -1,12 +1,12 @@
 #include "sweeps/spec.h"
 
 #include <fmt/format.h>
+#include <toml++/toml.h>
 
 #include <algorithm>
 #include <fstream>
 #include <set>
 #include <sstream>
-#include <toml++/toml.h>
 
 #include "core/error.h"
 #include "core/strings.h"
@@ -23,8 +23,8 @@ const std::vector<std::string>& TopKeys() {
 }
 
 const std::vector<std::string>& EntryKeys() {
-  static const std::vector<std::string> keys = {"label",    "algo", "preset", "overrides",
-                                                "grid",     "envs", "seeds",  "budget"};
+  static const std::vector<std::string> keys = {"label", "algo", "preset", "overrides",
+                                                "grid",  "envs", "seeds",  "budget"};
   return keys;
 }
 
@@ -47,13 +47,20 @@ class Context {
 
 const char* TypeName(const toml::node& n) {
   switch (n.type()) {
-    case toml::node_type::string: return "a string";
-    case toml::node_type::integer: return "an integer";
-    case toml::node_type::floating_point: return "a float";
-    case toml::node_type::boolean: return "a boolean";
-    case toml::node_type::array: return "an array";
-    case toml::node_type::table: return "a table";
-    default: return "a date/time";
+    case toml::node_type::string:
+      return "a string";
+    case toml::node_type::integer:
+      return "an integer";
+    case toml::node_type::floating_point:
+      return "a float";
+    case toml::node_type::boolean:
+      return "a boolean";
+    case toml::node_type::array:
+      return "an array";
+    case toml::node_type::table:
+      return "a table";
+    default:
+      return "a date/time";
   }
 }
 
@@ -62,8 +69,9 @@ void CheckKeys(const Context& ctx, const toml::table& table, const std::vector<s
   for (auto&& [key, node] : table) {
     const std::string name(key.str());
     if (std::find(valid.begin(), valid.end(), name) == valid.end()) {
-      ctx.Fail(key.source(), fmt::format("unknown {} key '{}' (did you mean '{}'?); valid: {}",
-                                         what, name, core::Nearest(name, valid), core::Join(valid)));
+      ctx.Fail(key.source(),
+               fmt::format("unknown {} key '{}' (did you mean '{}'?); valid: {}", what, name,
+                           core::Nearest(name, valid), core::Join(valid)));
     }
   }
 }
@@ -153,8 +161,8 @@ std::string ValueText(const Context& ctx, const toml::node& node, std::string_vi
     for (const toml::node& item : *arr) {
       const auto* i = item.as_integer();
       if (i == nullptr) {
-        ctx.Fail(item.source(), fmt::format("list value of '{}' must hold integers, got {}", key,
-                                            TypeName(item)));
+        ctx.Fail(item.source(),
+                 fmt::format("list value of '{}' must hold integers, got {}", key, TypeName(item)));
       }
       items.push_back(std::to_string(i->get()));
     }
@@ -209,8 +217,9 @@ Entry ParseEntry(const Context& ctx, const toml::table& table, const Defaults& d
       const std::string name(key.str());
       for (const auto& [k, v] : e.overrides) {
         if (k == name) {
-          ctx.Fail(key.source(),
-                   fmt::format("grid key '{}' is also set in overrides; set it in one place", name));
+          ctx.Fail(
+              key.source(),
+              fmt::format("grid key '{}' is also set in overrides; set it in one place", name));
         }
       }
       const auto* arr = value.as_array();
@@ -289,9 +298,8 @@ Spec ParseSpec(std::string_view text, std::string_view source) {
 
   const toml::node* entries = root.get("entry");
   if (entries == nullptr) {
-    throw core::UsageError(
-        fmt::format("{}:1:1: sweep has no [[entry]] tables (each names a label and an algo)",
-                    source));
+    throw core::UsageError(fmt::format(
+        "{}:1:1: sweep has no [[entry]] tables (each names a label and an algo)", source));
   }
   const auto* arr = entries->as_array();
   if (arr == nullptr || !arr->is_array_of_tables() || arr->empty()) {

@@ -46,6 +46,8 @@ class Dense {
   const Vec<T>& b() const { return b_; }
   const Mat<T>& dw() const { return dw_; }
   const Vec<T>& db() const { return db_; }
+  Mat<T>& mutable_dw() { return dw_; }
+  Vec<T>& mutable_db() { return db_; }
   const Mat<T>& output() const { return y_; }
 
  private:

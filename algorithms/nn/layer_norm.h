@@ -31,6 +31,8 @@ class LayerNorm {
   Vec<T>& bias() { return bias_; }
   const Vec<T>& gain() const { return gain_; }
   const Vec<T>& bias() const { return bias_; }
+  Vec<T>& mutable_dgain() { return dgain_; }
+  Vec<T>& mutable_dbias() { return dbias_; }
 
  private:
   double eps_ = 1e-6;

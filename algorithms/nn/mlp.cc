@@ -116,7 +116,8 @@ template <typename T>
 const Mat<T>& Body<T>::Forward(const ConstRef<T>& obs) {
   if (convs_.empty()) return mlp_.Forward(obs);
   for (size_t i = 0; i < convs_.size(); ++i) {
-    const Mat<T>& y = i == 0 ? convs_[0].Forward(obs) : convs_[i].Forward(conv_act_[i - 1].output());
+    const Mat<T>& y =
+        i == 0 ? convs_[0].Forward(obs) : convs_[i].Forward(conv_act_[i - 1].output());
     conv_act_[i].Forward(y);
   }
   return mlp_.Forward(conv_act_.back().output());

@@ -16,6 +16,7 @@ QNetwork<T>::QNetwork(const QNetworkSpec& spec)
       hidden_(spec.width, spec.width),
       head_(spec.width, 1),
       norm_(spec.width, spec.layer_norm_eps) {
+  ConfigureEigenForReproducibility();
   if (spec.discrete() == (spec.action_dim > 0)) {
     throw core::UsageError("QNetwork: give exactly one of action_dim and num_actions");
   }
@@ -49,8 +50,8 @@ const Mat<T>& QNetwork<T>::Run(const ConstRef<T>& obs, const ConstRef<T>& action
       obs.rows() != body_.in_size()) {
     throw core::RuntimeError("QNetwork: shapes do not match (obs " + std::to_string(obs.rows()) +
                              "x" + std::to_string(b) + ", actions " +
-                             std::to_string(actions.rows()) + "x" + std::to_string(bn) +
-                             ", n " + std::to_string(n) + ")");
+                             std::to_string(actions.rows()) + "x" + std::to_string(bn) + ", n " +
+                             std::to_string(n) + ")");
   }
   // state part, once per state
   features_ = &body_.Forward(obs);
@@ -135,9 +136,8 @@ void QNetwork<T>::Backward(const ConstRef<T>& dq) {
   const int n = static_cast<int>(bn / b);
 
   // head, and the ReLU mask fused with dz = w_headᵀ dq
-  Dense<T>& head = head_;
-  const_cast<Mat<T>&>(head.dw()).noalias() = dq * z_.transpose();
-  const_cast<Vec<T>&>(head.db())(0) = dq.sum();
+  head_.mutable_dw().noalias() = dq * z_.transpose();
+  head_.mutable_db()(0) = dq.sum();
   dz_.resize(width, bn);
   const auto wq = head_.w().row(0).transpose();
   for (Eigen::Index k = 0; k < bn; ++k) {
@@ -145,15 +145,13 @@ void QNetwork<T>::Backward(const ConstRef<T>& dq) {
   }
 
   // hidden layer
-  const Mat<T>& dh = hidden_.Backward(h_, dz_, /*need_dx=*/true);
+  hidden_.Backward(h_, dz_, /*need_dx=*/false);
   dh_.resize(width, bn);
-  dh_ = dh;
+  dh_.noalias() = hidden_.w().transpose() * dz_;
 
   // LayerNorm parameters, then the gate: g = x_i ⊙ tanh(e_k)
-  ParamList<T> ln;
-  norm_.AppendParams(ln);
-  ln[0].Grad() = (dh_.array() * xhat_.array()).matrix().rowwise().sum();
-  ln[1].Grad() = dh_.rowwise().sum();
+  norm_.mutable_dgain().noalias() = (dh_.array() * xhat_.array()).matrix().rowwise().sum();
+  norm_.mutable_dbias().noalias() = dh_.rowwise().sum();
   de_.resize(width, bn);
   dx_.setZero(width, b);
   const T inv_width = T(1) / T(width);
@@ -167,19 +165,16 @@ void QNetwork<T>::Backward(const ConstRef<T>& dq) {
       const T mean_gx = dg.dot(xhat_.col(k)) * inv_width;
       dg.array() = inv_std_(k) * (dg.array() - mean_g - xhat_.col(k).array() * mean_gx);
       dx_.col(i).array() += dg.array() * te_.col(k).array();
-      de_.col(k).array() =
-          dg.array() * x_.col(i).array() * (T(1) - te_.col(k).array().square());
+      de_.col(k).array() = dg.array() * x_.col(i).array() * (T(1) - te_.col(k).array().square());
     }
   }
 
   // action embedding
   if (spec_.discrete()) {
-    ParamList<T> e;
-    embed_.AppendParams(e);
-    Eigen::Map<Mat<T>> dwe(e[0].grad, width, spec_.num_actions);
+    Mat<T>& dwe = embed_.mutable_dw();
     dwe.setZero();
     for (Eigen::Index k = 0; k < bn; ++k) dwe.col(index_[k]) += de_.col(k);
-    e[1].Grad() = de_.rowwise().sum();
+    embed_.mutable_db().noalias() = de_.rowwise().sum();
   } else {
     embed_.Backward(actions_, de_, /*need_dx=*/false);
   }
@@ -207,9 +202,9 @@ void QNetwork<T>::CopyParamsFrom(QNetwork& other) {
 }
 
 template <typename T>
-void QNetwork<T>::Save(core::Writer& out) {
+void QNetwork<T>::Save(core::Writer& out) const {
   out.Tag("nn.qnetwork");
-  SaveParams(out, Params());
+  SaveParams(out, const_cast<QNetwork*>(this)->Params());
 }
 
 template <typename T>
@@ -219,13 +214,13 @@ void QNetwork<T>::Load(core::Reader& in) {
 }
 
 template <typename T>
-uint64_t QNetwork<T>::ParameterHash() {
-  return HashParams(Params());
+uint64_t QNetwork<T>::ParameterHash() const {
+  return HashParams(const_cast<QNetwork*>(this)->Params());
 }
 
 template <typename T>
-bool QNetwork<T>::ParametersFinite() {
-  return ParamsFinite(Params());
+bool QNetwork<T>::ParametersFinite() const {
+  return ParamsFinite(const_cast<QNetwork*>(this)->Params());
 }
 
 template class QNetwork<float>;

@@ -25,10 +25,10 @@ namespace qwr::nn {
 
 // Shape of a Q network.
 struct QNetworkSpec {
-  BodySpec body;                // state body: MLP {256, 256} (MuJoCo) or a conv body
-  int width = 256;              // H: state projection, action embedding and hidden layer
-  int action_dim = 0;           // continuous actions: their dimension (0 if discrete)
-  int num_actions = 0;          // discrete actions: their count (0 if continuous)
+  BodySpec body;                 // state body: MLP {256, 256} (MuJoCo) or a conv body
+  int width = 256;               // H: state projection, action embedding and hidden layer
+  int action_dim = 0;            // continuous actions: their dimension (0 if discrete)
+  int num_actions = 0;           // discrete actions: their count (0 if continuous)
   double layer_norm_eps = 1e-6;  // trax's LayerNorm default
   double head_init = 1e-6;       // value head weights ~ U(±head_init), bias 0
 
@@ -63,10 +63,10 @@ class QNetwork {
   void CopyParamsFrom(QNetwork& other);
 
   // Bit-exact parameter round trip.
-  void Save(core::Writer& out);
+  void Save(core::Writer& out) const;
   void Load(core::Reader& in);
-  uint64_t ParameterHash();
-  bool ParametersFinite();
+  uint64_t ParameterHash() const;
+  bool ParametersFinite() const;
 
  private:
   const Mat<T>& Run(const ConstRef<T>& obs, const ConstRef<T>& actions, int n, bool training);
@@ -85,10 +85,10 @@ class QNetwork {
   Mat<T> te_;                         // H × B·n: tanh(e)
   Mat<T> xhat_;                       // H × B·n: normalized gate (training)
   Eigen::Matrix<T, 1, Eigen::Dynamic> inv_std_;
-  Mat<T> h_;                          // H × B·n: LayerNorm output
-  Mat<T> z_;                          // H × B·n: ReLU(Dense_H(h))
-  Mat<T> q_;                          // 1 × B·n
-  Mat<T> dz_, dh_, de_, dx_;          // gradients
+  Mat<T> h_;                  // H × B·n: LayerNorm output
+  Mat<T> z_;                  // H × B·n: ReLU(Dense_H(h))
+  Mat<T> q_;                  // 1 × B·n
+  Mat<T> dz_, dh_, de_, dx_;  // gradients
 };
 
 }  // namespace qwr::nn

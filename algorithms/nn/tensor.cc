@@ -81,15 +81,14 @@ void ZeroGrads(const ParamList<T>& params) {
   for (const auto& p : params) p.Grad().setZero();
 }
 
-#define QWR_NN_INSTANTIATE(T)                                                              \
-  template Eigen::Index ParamCount<T>(const ParamList<T>&);                     \
-  template void SaveParams<T>(core::Writer&, const ParamList<T>&);              \
-  template void LoadParams<T>(core::Reader&, const ParamList<T>&);              \
-  template uint64_t HashParams<T>(const ParamList<T>&);                         \
-  template bool ParamsFinite<T>(const ParamList<T>&);                           \
-  template void CopyParamValues<T>(const ParamList<T>&,                         \
-                                   const ParamList<T>&);                        \
-  template double GradNorm<T>(const ParamList<T>&);                             \
+#define QWR_NN_INSTANTIATE(T)                                                 \
+  template Eigen::Index ParamCount<T>(const ParamList<T>&);                   \
+  template void SaveParams<T>(core::Writer&, const ParamList<T>&);            \
+  template void LoadParams<T>(core::Reader&, const ParamList<T>&);            \
+  template uint64_t HashParams<T>(const ParamList<T>&);                       \
+  template bool ParamsFinite<T>(const ParamList<T>&);                         \
+  template void CopyParamValues<T>(const ParamList<T>&, const ParamList<T>&); \
+  template double GradNorm<T>(const ParamList<T>&);                           \
   template void ZeroGrads<T>(const ParamList<T>&);
 QWR_NN_INSTANTIATE(float)
 QWR_NN_INSTANTIATE(double)

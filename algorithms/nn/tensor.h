@@ -26,8 +26,9 @@ using ConstRef = Eigen::Ref<const Mat<T>>;
 // Pins Eigen's cache sizes (L1 32 KiB, L2 256 KiB, L3 2 MiB) so that GEMM blocking, and with it
 // the summation order of every product, is the same on every machine. Eigen otherwise queries
 // the CPU at run time (Eigen::setCpuCacheSizes documents the knob). Idempotent; call it once at
-// program start, before the first product (the harness, the agents' constructors and the
-// tests do). The values are at most the caches of any x86-64-v3 CPU, so blocks still fit.
+// program start, before the first product; QNetwork's and PolicyNetwork's constructors call it
+// too, so that agents built on them get pinned blocking by default. The values are at most the
+// caches of any x86-64-v3 CPU, so blocks still fit.
 void ConfigureEigenForReproducibility();
 
 // One contiguous parameter block and its gradient, as optimizers see it. The pointers stay

@@ -224,7 +224,9 @@ void RegisterCommands(CLI::App& app) {
   AddAlgos(app);
   AddRun(app);
   AddEval(app);
+  AddSweepCommands(app);
   AddDb(app);
+  AddReportCommands(app);
 }
 
 }  // namespace qwr::app

@@ -1,4 +1,4 @@
-foreach(dir nn replay)
+foreach(dir nn replay qwr awr theory alloc)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

@@ -29,7 +29,10 @@ const ParamSpec<Toy>& ToySpec() {
 
 TEST_CASE("ParamSpec sets typed values from text") {
   Toy t;
-  ToySpec().Apply(t, {{"margin", "5"}, {"lr", "1e-3"}, {"normalize", "false"}, {"mode", "slow"},
+  ToySpec().Apply(t, {{"margin", "5"},
+                      {"lr", "1e-3"},
+                      {"normalize", "false"},
+                      {"mode", "slow"},
                       {"layers", "64,32"}});
   CHECK(t.margin == 5);
   CHECK(t.lr == 1e-3);

@@ -570,5 +570,46 @@ TEST_CASE("NaN returns and statistics are stored and read back as NaN") {
   CHECK(std::isnan(store.IterationStats(run.run_id).at(0).value));
 }
 
+TEST_CASE("SetBudget and SetProvenance change an existing run and refuse a missing one") {
+  const std::string path = TempDir("budget") + "/qwr.db";
+  Store store = Store::Open(path);
+  const RunRecord run = store.UpsertRun(MakeRun("Toy", 1));
+  store.SetBudget(run.run_id, /*budget_steps=*/6000);
+  store.SetProvenance(run.run_id, "host=a\ncompiler=GCC 12.2.0");
+  const RunRecord got = *store.GetRun(run.run_id);
+  CHECK(got.budget_steps == 6000);
+  CHECK(got.provenance == "host=a\ncompiler=GCC 12.2.0");
+  CHECK_THROWS_AS(store.SetBudget("missing", 1), core::RuntimeError);
+  CHECK_THROWS_AS(store.SetProvenance("missing", ""), core::RuntimeError);
+  CHECK_THROWS_AS(store.AcquireLease("missing", "h", 1, 60), core::RuntimeError);
+}
+
+TEST_CASE("UpsertSweep inserts a sweep and later updates its path and spec but not its time") {
+  const std::string path = TempDir("sweep") + "/qwr.db";
+  Store store = Store::Open(path);
+  store.UpsertSweep({"grid", "a.toml", "seeds = [1]", /*created=*/100.0});
+  store.UpsertSweep({"grid", "b.toml", "seeds = [1, 2]", /*created=*/200.0});
+  const auto sweep = store.GetSweep("grid");
+  REQUIRE(sweep.has_value());
+  CHECK(sweep->file_path == "b.toml");
+  CHECK(sweep->spec == "seeds = [1, 2]");
+  CHECK(sweep->created == 100.0);
+  CHECK(store.Sweeps().size() == 1);
+  CHECK_FALSE(store.GetSweep("other").has_value());
+}
+
+TEST_CASE("A missing file is refused by name when creation is turned off") {
+  const std::string path = TempDir("missing") + "/absent.db";
+  try {
+    Store::Open(path, {.create_if_missing = false});
+    FAIL("a missing database was opened");
+  } catch (const core::RuntimeError& e) {
+    CHECK_THAT(std::string(e.what()), Catch::Contains(path));
+  }
+  CHECK_FALSE(fs::exists(path));
+  { Store::Open(path); }
+  CHECK(Store::Open(path, {.create_if_missing = false}).UserVersion() == kSchemaVersion);
+}
+
 }  // namespace
 }  // namespace qwr::db

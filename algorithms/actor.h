@@ -1,0 +1,127 @@
+// What QWR and AWR share: the observation normalizer, the actor (policy network over optional
+// random Fourier features), acting, the distribution μ stored with every step, sampling from a
+// stored μ, and the weighted log-likelihood actor step both algorithms reduce to.
+#ifndef QWR_ALGORITHMS_ACTOR_H_
+#define QWR_ALGORITHMS_ACTOR_H_
+
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "algorithms/agent.h"
+#include "algorithms/nn/normalizer.h"
+#include "algorithms/nn/optimizers.h"
+#include "algorithms/nn/policy_network.h"
+#include "algorithms/policy_settings.h"
+#include "core/rng.h"
+#include "core/spaces.h"
+
+namespace qwr::algorithms {
+
+using Matf = nn::Mat<float>;
+
+// The body of an actor or critic: an MLP for vector observations, MinAtar's conv layer (16
+// filters 3×3 stride 1, ReLU) followed by dense `hidden` layers for image observations.
+nn::BodySpec MakeBody(const std::vector<int>& obs_shape, const std::vector<int>& hidden);
+
+// Observation normalization shared by actor and critic (running mean/std, then frozen).
+class ObsNormalizer {
+ public:
+  ObsNormalizer(int obs_size, int max_samples);
+  // feeds the step rows of the latest iteration (until frozen) and refreshes the float scale
+  void Update(const replay::ReplayBuffer& buffer);
+  // column b of `out` = normalized observation of `rows[b]`
+  void Batch(const replay::ReplayBuffer& buffer, std::span<const int64_t> rows,
+             Eigen::Ref<Matf> out) const;
+  void One(std::span<const double> obs, Eigen::Ref<Matf> out) const;
+  void Save(core::Writer& out) const;
+  void Load(core::Reader& in);
+
+ private:
+  void Refresh();
+  nn::RunningNormalizer stats_;
+  Eigen::VectorXf mean_, inv_scale_;
+};
+
+// Adam or SGD with momentum behind one interface.
+class Optimizer {
+ public:
+  static Optimizer Adam(nn::ParamList<float> params, double lr, double clip);
+  static Optimizer Sgd(nn::ParamList<float> params, double lr, double momentum, double clip);
+  double Step() { return adam_ ? adam_->Step() : sgd_->Step(); }
+  void Save(core::Writer& out) const;
+  void Load(core::Reader& in);
+
+ private:
+  std::unique_ptr<nn::Adam<float>> adam_;
+  std::unique_ptr<nn::Sgd<float>> sgd_;
+};
+
+class Actor {
+ public:
+  Actor(const PolicySettings& settings, const core::Spaces& spaces, core::Rng& init_rng);
+
+  bool discrete() const { return discrete_; }
+  // rows of an action column: the action dimension, or 1 (the index)
+  int action_rows() const { return action_rows_; }
+  // μ: the Gaussian mean (and log-std if learned), or the logits
+  int dist_size() const { return dist_size_; }
+
+  // acts on one normalized observation (column); writes action and μ
+  void Act(const Eigen::Ref<const Matf>& obs_norm, ActMode mode, core::Rng& rng,
+           std::span<double> action, std::span<float> dist);
+
+  // n actions per row drawn from the stored μ of `rows` into `out` (action_rows × rows·n,
+  // sample j of row i in column i·n + j). With `enumerate` (discrete, n = |A|) the actions are
+  // 0..|A|-1 and `mu_probs` (1 × rows·n) receives μ(a); otherwise it is filled with 1/n.
+  void SampleFromStored(const replay::ReplayBuffer& buffer, std::span<const int64_t> rows, int n,
+                        bool enumerate, core::Rng& rng, Eigen::Ref<Matf> out,
+                        Eigen::Ref<Matf> mu_probs) const;
+
+  // One ascent step on J = (1/B) Σ_i Σ_j c_ij log π(a_ij | s_i) for B states (columns of
+  // obs_norm) and n actions each; `mean_penalty`, if positive, adds AWR's action-bound
+  // penalty on Gaussian means outside [-1, 1]·bound with that weight. Returns the loss -J
+  // (plus penalty).
+  double Step(const Eigen::Ref<const Matf>& obs_norm, const Eigen::Ref<const Matf>& actions,
+              int n, const Eigen::Ref<const Matf>& coeffs, Optimizer& optimizer,
+              double mean_penalty = 0);
+
+  // diagnostics on buffer states: fraction where the mode equals the buffer action (discrete;
+  // NaN for continuous), mean log-probability of the buffer actions, mean entropy
+  struct BufferFit {
+    double agreement = 0, logprob = 0, entropy = 0;
+  };
+  BufferFit FitOnBuffer(const replay::ReplayBuffer& buffer, std::span<const int64_t> rows,
+                        const Eigen::Ref<const Matf>& obs_norm);
+
+  nn::ParamList<float> Params() { return policy_.Params(); }
+  void Save(core::Writer& out) const;
+  void Load(core::Reader& in);
+  uint64_t ParameterHash() const;
+  bool ParametersFinite() const { return policy_.ParametersFinite(); }
+  double log_std_mean() const { return policy_.log_std().cast<double>().mean(); }
+
+ private:
+  // policy input of normalized observations: themselves, or sqrt(2/F) cos(W x + b)
+  const Matf& Features(const Eigen::Ref<const Matf>& obs_norm);
+
+  PolicySettings settings_;
+  core::ActionSpace space_;
+  bool discrete_;
+  int action_rows_, dist_size_;
+  Matf fourier_w_;
+  Eigen::VectorXf fourier_b_;
+  nn::PolicyNetwork<float> policy_;
+  // workspaces
+  Matf features_, expanded_, grad_out_, dexp_, logp_;
+  Eigen::VectorXf dlog_std_;
+  std::vector<double> probs_;
+};
+
+// Appends policy_entropy, buffer_action_logprob and, for discrete actions,
+// buffer_action_agreement, or for Gaussians policy_log_std (the mean log-std).
+void AppendFitStats(IterationStats& stats, const Actor::BufferFit& fit, const Actor& actor);
+
+}  // namespace qwr::algorithms
+
+#endif  // QWR_ALGORITHMS_ACTOR_H_

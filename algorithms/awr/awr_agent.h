@@ -1,0 +1,82 @@
+// Advantage-Weighted Regression (Peng et al. 2019; the reference code xbpeng/awr), as
+// specs/awr.md states it: TD(λ) returns over the whole buffer with the current value function,
+// a value regression, then weighted maximum likelihood of the BUFFER actions with weights
+// exp(normalized advantage / β), clipped.
+#ifndef QWR_ALGORITHMS_AWR_AWR_AGENT_H_
+#define QWR_ALGORITHMS_AWR_AWR_AGENT_H_
+
+#include <vector>
+
+#include "algorithms/actor.h"
+#include "algorithms/agent.h"
+#include "algorithms/awr/settings.h"
+#include "algorithms/nn/dense.h"
+#include "algorithms/nn/mlp.h"
+
+namespace qwr::algorithms::awr {
+
+// V(s) = scale · head(body(s)). The reference code's value normalizer starts at mean 0 and
+// std 1/(1-γ); we keep that scale fixed.
+class ValueNetwork {
+ public:
+  ValueNetwork(const nn::BodySpec& body, core::Rng& rng);
+  // network units (1 × B)
+  const Matf& Forward(const Eigen::Ref<const Matf>& obs);
+  void Backward(const Eigen::Ref<const Matf>& obs, const Eigen::Ref<const Matf>& dv);
+  nn::ParamList<float> Params();
+  nn::ParamList<float> Params() const { return const_cast<ValueNetwork*>(this)->Params(); }
+
+ private:
+  nn::Body<float> body_;
+  nn::Dense<float> head_;
+};
+
+class AwrAgent : public Agent {
+ public:
+  AwrAgent(const AwrSettings& settings, const core::Spaces& spaces, uint64_t seed);
+
+  int dist_param_size() const override { return actor_.dist_size(); }
+  DataSchedule schedule() const override;
+  void Act(std::span<const double> obs, ActMode mode, std::span<double> action,
+           std::span<float> dist_params) override;
+  IterationStats Train(replay::ReplayBuffer& buffer, int iteration) override;
+  void Save(core::Writer& out) const override;
+  void Load(core::Reader& in) override;
+  uint64_t ParameterHash() const override;
+  bool ParametersFinite() const override;
+
+  // TD(λ) returns R of every buffer row (reward units) with the current value function
+  // (public for tests): a terminal bootstraps 0, a truncation V(final row), the newest step of
+  // the open episode V(open tail)
+  void ComputeReturns(const replay::ReplayBuffer& buffer);
+  const std::vector<double>& returns() const { return returns_; }
+  const std::vector<double>& values() const { return values_; }
+  double value_scale() const { return scale_; }
+  // one actor step on buffer rows with precomputed normalized advantages (public for the
+  // Theorem 1 test, which supplies its own)
+  double ActorStepOn(const replay::ReplayBuffer& buffer, std::span<const int64_t> rows,
+                     std::span<const double> normalized_advantages);
+  void UpdateNormalizer(const replay::ReplayBuffer& buffer) { normalizer_.Update(buffer); }
+
+ private:
+  void ComputeValues(const replay::ReplayBuffer& buffer);
+  int ScaledSteps(int steps, int64_t new_samples) const;
+
+  AwrSettings s_;
+  core::Spaces spaces_;
+  double scale_;
+  core::Rng init_rng_, rng_;
+  ObsNormalizer normalizer_;
+  Actor actor_;
+  ValueNetwork critic_;
+  algorithms::Optimizer actor_opt_, critic_opt_;
+  std::vector<double> values_, returns_, advantages_;
+  double tail_value_ = 0;
+  // minibatch workspaces
+  std::vector<int64_t> rows_;
+  Matf obs_, actions_, coeffs_, dv_, act_obs_;
+};
+
+}  // namespace qwr::algorithms::awr
+
+#endif  // QWR_ALGORITHMS_AWR_AWR_AGENT_H_

@@ -1,0 +1,257 @@
+#include "algorithms/qwr/qwr_agent.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "algorithms/qwr/aggregate.h"
+#include "algorithms/replay/td_lambda.h"
+#include "core/hash.h"
+#include "core/interrupt.h"
+
+namespace qwr::algorithms::qwr {
+namespace {
+
+nn::QNetworkSpec MakeQSpec(const QwrSettings& s, const core::Spaces& spaces) {
+  nn::QNetworkSpec spec;
+  spec.body = MakeBody(spaces.obs_shape, s.hidden);
+  spec.width = s.hidden.back();
+  if (spaces.action.discrete()) {
+    spec.num_actions = spaces.action.n;
+  } else {
+    spec.action_dim = spaces.action.size();
+  }
+  return spec;
+}
+
+}  // namespace
+
+QwrAgent::QwrAgent(const QwrSettings& settings, const core::Spaces& spaces, uint64_t seed)
+    : s_(settings),
+      spaces_(spaces),
+      // trax enumerates the discrete actions when the sample count equals |A|
+      enumerate_(spaces.action.discrete() && settings.n_samples == spaces.action.n),
+      scale_(settings.scale_value_targets ? 1.0 / (1.0 - settings.gamma) : 1.0),
+      init_rng_(core::Rng::Derive(seed, "init")),
+      rng_(core::Rng::Derive(seed, "agent")),
+      normalizer_(spaces.obs_size(), settings.normalizer_samples),
+      actor_(PolicyOf(settings), spaces, init_rng_),
+      critic_(MakeQSpec(settings, spaces)),
+      target_(MakeQSpec(settings, spaces)) {
+  nn::ConfigureEigenForReproducibility();
+  critic_.Init(init_rng_);
+  target_.CopyParamsFrom(critic_);
+  actor_opt_ = Optimizer::Adam(actor_.Params(), s_.actor_lr, s_.grad_clip);
+  critic_opt_ = Optimizer::Adam(critic_.Params(), s_.critic_lr, s_.grad_clip);
+
+  const int b = s_.batch_size, t = s_.margin, n = s_.n_samples;
+  const int obs = spaces.obs_size(), rows = actor_.action_rows();
+  starts_.resize(b);
+  lengths_.resize(b);
+  next_rows_.resize(b * t);
+  obs_.resize(obs, b);
+  actions_.resize(rows, b);
+  next_obs_.resize(obs, b * t);
+  next_actions_.resize(rows, b * t * n);
+  next_mu_.resize(1, b * t * n);
+  dq_.resize(1, b);
+  v_next_.resize(b * t);
+  targets_.resize(b);
+  actor_rows_.resize(b);
+  actor_obs_.resize(obs, b);
+  actor_actions_.resize(rows, b * n);
+  actor_mu_.resize(1, b * n);
+  coeffs_.resize(1, b * n);
+  act_obs_.resize(obs, 1);
+  q_reward_.resize(n);
+  rewards_.resize(t);
+  terminated_ = std::make_unique<bool[]>(t);
+}
+
+DataSchedule QwrAgent::schedule() const {
+  return {s_.steps_per_iteration, {replay::Capacity::Kind::kIterations, s_.n_replay_epochs}};
+}
+
+void QwrAgent::Act(std::span<const double> obs, ActMode mode, std::span<double> action,
+                   std::span<float> dist_params) {
+  normalizer_.One(obs, act_obs_);
+  actor_.Act(act_obs_, mode, rng_, action, dist_params);
+}
+
+void QwrAgent::SampleCriticBatch(const replay::ReplayBuffer& buffer) {
+  const int b = s_.batch_size, t = s_.margin;
+  for (int i = 0; i < b; ++i) {
+    const int64_t start = buffer.SampleStart(rng_, t);
+    starts_[i] = start;
+    lengths_[i] = buffer.SliceLength(start, t);
+    // slot k holds s_{k+1}; slots past an episode end repeat the last real next state
+    for (int k = 0; k < t; ++k) next_rows_[i * t + k] = start + std::min(k, lengths_[i] - 1) + 1;
+  }
+  normalizer_.Batch(buffer, starts_, obs_);
+  normalizer_.Batch(buffer, next_rows_, next_obs_);
+  for (int i = 0; i < b; ++i) {
+    for (int d = 0; d < actions_.rows(); ++d) actions_(d, i) = buffer.action(starts_[i])[d];
+  }
+  actor_.SampleFromStored(buffer, next_rows_, s_.n_samples, enumerate_, rng_, next_actions_,
+                          next_mu_);
+}
+
+void QwrAgent::ComputeTargets(const replay::ReplayBuffer& buffer) {
+  const int b = s_.batch_size, t = s_.margin, n = s_.n_samples;
+  const Matf& q = target_.Evaluate(next_obs_, next_actions_, n);
+  // V_F of every slot, in reward units
+  const float scale = static_cast<float>(scale_);
+  float* x = q_reward_.data();
+  for (int slot = 0; slot < b * t; ++slot) {
+    for (int j = 0; j < n; ++j) x[j] = scale * q(0, slot * n + j);
+    v_next_[slot] = AggregateValues(x, &next_mu_(0, slot * n), n, s_.aggregate, s_.temperature);
+  }
+  for (int i = 0; i < b; ++i) {
+    for (int k = 0; k < lengths_[i]; ++k) {
+      rewards_[k] = buffer.reward(starts_[i] + k);
+      terminated_[k] = buffer.terminated(starts_[i] + k);
+    }
+    targets_[i] = replay::TdLambdaTarget<float>(lengths_[i], rewards_.data(), terminated_.get(),
+                                                &v_next_[i * t],
+                                                static_cast<float>(s_.gamma),
+                                                static_cast<float>(s_.td_lambda));
+  }
+}
+
+double QwrAgent::UpdateCritic(const replay::ReplayBuffer& buffer) {
+  const int b = s_.batch_size;
+  const Matf& q = critic_.Forward(obs_, actions_, 1);
+  // the regression target is divided by the value scale again: the loss is in network units
+  const float inv_scale = static_cast<float>(1.0 / scale_);
+  double loss = 0;
+  for (int i = 0; i < b; ++i) {
+    const float err = q(0, i) - targets_[i] * inv_scale;
+    loss += double(err) * err;
+    dq_(0, i) = 2.0f * err / float(b);
+    mean_q_ += q(0, i) * scale_ / b;
+    mean_target_ += targets_[i] / double(b);
+  }
+  critic_.Backward(dq_);
+  critic_opt_.Step();
+  return loss / b;
+}
+
+double QwrAgent::ActorStep(const replay::ReplayBuffer& buffer) {
+  const int b = s_.batch_size, n = s_.n_samples;
+  for (int i = 0; i < b; ++i) actor_rows_[i] = buffer.SampleStart(rng_, 1);
+  normalizer_.Batch(buffer, actor_rows_, actor_obs_);
+  // actions from the stored μ, scored by the learned Q (not the buffer action, not π)
+  actor_.SampleFromStored(buffer, actor_rows_, n, enumerate_, rng_, actor_actions_, actor_mu_);
+  q_ = critic_.Evaluate(actor_obs_, actor_actions_, n);
+  // advantages in reward units against V̂ = the μ-weighted mean of Q over the samples
+  double sum = 0, sq = 0;
+  for (int i = 0; i < b; ++i) {
+    double v = 0;
+    for (int j = 0; j < n; ++j) v += actor_mu_(0, i * n + j) * q_(0, i * n + j) * scale_;
+    for (int j = 0; j < n; ++j) {
+      const double adv = q_(0, i * n + j) * scale_ - v;
+      coeffs_(0, i * n + j) = static_cast<float>(adv);
+      sum += adv;
+      sq += adv * adv;
+    }
+  }
+  const double count = double(b) * n;
+  const double mean = sum / count;
+  const double std = std::sqrt(std::max(0.0, sq / count - mean * mean));
+  adv_std_ += std;
+  double w_sum = 0, w_top = 0, clipped = 0;
+  for (int c = 0; c < b * n; ++c) {
+    double adv = coeffs_(0, c);
+    // trax normalizes advantages over the batch before the exponent
+    if (s_.normalize_advantages) adv = (adv - mean) / (std + 1e-5);
+    double w = std::exp(adv / s_.beta);
+    if (w > s_.w_max) {
+      w = s_.w_max;
+      clipped += 1;
+    }
+    w_sum += w;
+    w_top = std::max(w_top, w);
+    // E_{a~μ}: 1/n per sample, μ(a) per enumerated action
+    coeffs_(0, c) = static_cast<float>(w * actor_mu_(0, c));
+  }
+  w_mean_ += w_sum / count;
+  w_max_ = std::max(w_max_, w_top);
+  clipped_ += clipped / count;
+  return actor_.Step(actor_obs_, actor_actions_, n, coeffs_, actor_opt_);
+}
+
+IterationStats QwrAgent::Train(replay::ReplayBuffer& buffer, int iteration) {
+  normalizer_.Update(buffer);
+  mean_q_ = mean_target_ = adv_std_ = w_mean_ = w_max_ = clipped_ = 0;
+  double critic_loss = 0, actor_loss = 0;
+  for (int i = 0; i < s_.n_critic_steps; ++i) {
+    core::ThrowIfStopRequested();
+    // hard copy of the target network, no Polyak averaging
+    if (i % s_.update_frequency == 0) SyncTarget();
+    SampleCriticBatch(buffer);
+    ComputeTargets(buffer);
+    critic_loss += UpdateCritic(buffer);
+  }
+  for (int i = 0; i < s_.n_actor_steps; ++i) {
+    core::ThrowIfStopRequested();
+    actor_loss += ActorStep(buffer);
+  }
+  const double nc = std::max(1, s_.n_critic_steps), na = std::max(1, s_.n_actor_steps);
+
+  // how the policy fits the buffer's own actions (the state-determines-action diagnostics),
+  // on an evenly strided subset of at most 2000 step rows
+  std::vector<int64_t> rows;
+  const int64_t stride = std::max<int64_t>(1, buffer.size() / 2000);
+  for (int64_t r = 0; r < buffer.size(); r += stride) {
+    if (buffer.has_action(r)) rows.push_back(r);
+  }
+  Matf obs(spaces_.obs_size(), rows.size());
+  normalizer_.Batch(buffer, rows, obs);
+  const Actor::BufferFit fit = actor_.FitOnBuffer(buffer, rows, obs);
+  IterationStats stats = {{"critic_loss", critic_loss / nc},
+          {"actor_loss", actor_loss / na},
+          {"mean_q", mean_q_ / nc},
+          {"mean_target", mean_target_ / nc},
+          {"advantage_std", adv_std_ / na},
+          {"weight_mean", w_mean_ / na},
+          {"weight_max", w_max_},
+          {"weight_clipped_fraction", clipped_ / na},
+          {"replay_steps", static_cast<double>(buffer.num_steps())}};
+  AppendFitStats(stats, fit, actor_);
+  return stats;
+}
+
+void QwrAgent::Save(core::Writer& out) const {
+  out.Tag("qwr_agent");
+  rng_.Save(out);
+  normalizer_.Save(out);
+  actor_.Save(out);
+  critic_.Save(out);
+  target_.Save(out);
+  actor_opt_.Save(out);
+  critic_opt_.Save(out);
+}
+
+void QwrAgent::Load(core::Reader& in) {
+  in.Tag("qwr_agent");
+  rng_.Load(in);
+  normalizer_.Load(in);
+  actor_.Load(in);
+  critic_.Load(in);
+  target_.Load(in);
+  actor_opt_.Load(in);
+  critic_opt_.Load(in);
+}
+
+uint64_t QwrAgent::ParameterHash() const {
+  return core::Hasher()
+      .Add(actor_.ParameterHash())
+      .Add(critic_.ParameterHash())
+      .Add(target_.ParameterHash())
+      .Digest();
+}
+
+bool QwrAgent::ParametersFinite() const {
+  return actor_.ParametersFinite() && critic_.ParametersFinite();
+}
+
+}  // namespace qwr::algorithms::qwr

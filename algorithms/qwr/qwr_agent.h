@@ -1,0 +1,91 @@
+// Q-Value Weighted Regression (Kozakowski et al. 2021, Algorithm 2), as specs/qwr.md states
+// it: a Q network trained on multi-step TD(λ) targets whose bootstrap V_F aggregates n actions
+// sampled from the stored behaviour distribution μ, and an actor trained by weighted
+// regression on actions sampled from μ scored by the learned Q.
+#ifndef QWR_ALGORITHMS_QWR_QWR_AGENT_H_
+#define QWR_ALGORITHMS_QWR_QWR_AGENT_H_
+
+#include <memory>
+#include <vector>
+
+#include "algorithms/actor.h"
+#include "algorithms/agent.h"
+#include "algorithms/nn/q_network.h"
+#include "algorithms/qwr/settings.h"
+#include "core/rng.h"
+
+namespace qwr::algorithms::qwr {
+
+class QwrAgent : public Agent {
+ public:
+  QwrAgent(const QwrSettings& settings, const core::Spaces& spaces, uint64_t seed);
+
+  int dist_param_size() const override { return actor_.dist_size(); }
+  DataSchedule schedule() const override;
+  void Act(std::span<const double> obs, ActMode mode, std::span<double> action,
+           std::span<float> dist_params) override;
+  IterationStats Train(replay::ReplayBuffer& buffer, int iteration) override;
+  void Save(core::Writer& out) const override;
+  void Load(core::Reader& in) override;
+  uint64_t ParameterHash() const override;
+  bool ParametersFinite() const override;
+
+  // --- the pieces of Train, public for tests and benchmarks
+
+  // draws B slice starts and, for each, T next-state slots (padded with the last real one
+  // after an episode end) with n actions each from the stored μ
+  void SampleCriticBatch(const replay::ReplayBuffer& buffer);
+  // V_F of every slot from the target network, then the TD(λ) target of every slice (reward
+  // units), into targets()
+  void ComputeTargets(const replay::ReplayBuffer& buffer);
+  // one critic update on the sampled batch and its targets; returns the loss
+  double UpdateCritic(const replay::ReplayBuffer& buffer);
+  // one actor step (sampling included); returns the loss
+  double ActorStep(const replay::ReplayBuffer& buffer);
+  void SyncTarget() { target_.CopyParamsFrom(critic_); }
+  void UpdateNormalizer(const replay::ReplayBuffer& buffer) { normalizer_.Update(buffer); }
+
+  const std::vector<int64_t>& starts() const { return starts_; }
+  const std::vector<int>& lengths() const { return lengths_; }
+  const std::vector<int64_t>& next_rows() const { return next_rows_; }
+  const Matf& next_actions() const { return next_actions_; }
+  const Matf& next_mu() const { return next_mu_; }
+  const Eigen::VectorXf& targets() const { return targets_; }
+  nn::QNetwork<float>& target_network() { return target_; }
+  nn::QNetwork<float>& critic() { return critic_; }
+  const ObsNormalizer& normalizer() const { return normalizer_; }
+  const QwrSettings& settings() const { return s_; }
+  bool enumerate() const { return enumerate_; }
+  int samples() const { return s_.n_samples; }
+  // 1/(1-γ) when Q is in reward units, else 1
+  double value_scale() const { return scale_; }
+
+ private:
+  QwrSettings s_;
+  core::Spaces spaces_;
+  bool enumerate_;
+  double scale_;
+  core::Rng init_rng_, rng_;
+  ObsNormalizer normalizer_;
+  Actor actor_;
+  nn::QNetwork<float> critic_, target_;
+  Optimizer actor_opt_, critic_opt_;
+
+  // critic batch (fixed shapes: no allocation per step)
+  std::vector<int64_t> starts_, next_rows_;
+  std::vector<int> lengths_;
+  Matf obs_, actions_, next_obs_, next_actions_, next_mu_, dq_;
+  Eigen::VectorXf v_next_, targets_;
+  std::vector<float> q_reward_, rewards_;
+  std::unique_ptr<bool[]> terminated_;
+  // actor batch
+  std::vector<int64_t> actor_rows_;
+  Matf actor_obs_, actor_actions_, actor_mu_, q_, coeffs_;
+  Matf act_obs_;
+  // per-iteration sums of the diagnostics
+  double mean_q_ = 0, mean_target_ = 0, adv_std_ = 0, w_mean_ = 0, w_max_ = 0, clipped_ = 0;
+};
+
+}  // namespace qwr::algorithms::qwr
+
+#endif  // QWR_ALGORITHMS_QWR_QWR_AGENT_H_

@@ -1,0 +1,1071 @@
+#include "reports/builder.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <optional>
+#include <set>
+
+#include "core/error.h"
+#include "core/provenance.h"
+#include "core/rng.h"
+#include "core/serialize.h"
+#include "core/strings.h"
+#include "reports/reference.h"
+#include "reports/statistics.h"
+#include "reports/svg.h"
+
+namespace qwr::reports {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// ---------------------------------------------------------------------------------------------
+// tables: one model, rendered as HTML, Markdown and CSV
+
+struct Cell {
+  std::string text;  // shown in HTML and Markdown
+  std::string csv;   // full precision in the CSV
+};
+
+Cell Txt(std::string s) { return {s, s}; }
+Cell Num(double v) {
+  if (std::isnan(v)) return {"—", ""};
+  return {FormatNumber(v), fmt::format("{:.10g}", v)};
+}
+Cell Int(int64_t v) { return {std::to_string(v), std::to_string(v)}; }
+Cell PlusMinus(double mean, double sd) {
+  if (std::isnan(sd)) return {FormatNumber(mean), fmt::format("{:.10g}", mean)};
+  return {fmt::format("{} ± {}", FormatNumber(mean), FormatNumber(sd)),
+          fmt::format("{:.10g}", mean)};
+}
+Cell WithCi(const Estimate& e) {
+  if (std::isnan(e.point)) return {"—", ""};
+  return {fmt::format("{} [{}, {}]", FormatNumber(e.point), FormatNumber(e.lo), FormatNumber(e.hi)),
+          fmt::format("{:.10g}", e.point)};
+}
+
+struct Table {
+  std::string id;  // file stem of the CSV
+  std::string title;
+  std::vector<std::string> columns;
+  std::vector<std::vector<Cell>> rows;
+  // extra CSV-only columns (e.g. CI bounds) appended after the shown ones
+  std::vector<std::string> csv_extra_columns;
+  std::vector<std::vector<std::string>> csv_extra;
+};
+
+std::string CsvField(const std::string& s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
+
+std::string CsvLine(const std::vector<std::string>& fields) {
+  std::string line;
+  for (size_t i = 0; i < fields.size(); ++i) line += (i ? "," : "") + CsvField(fields[i]);
+  return line + "\n";
+}
+
+std::string MdEscape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '|' || c == '\\' || c == '*' || c == '_' || c == '`' || c == '<' || c == '[') {
+      out += '\\';
+    }
+    out += c == '\n' ? ' ' : c;
+  }
+  return out;
+}
+
+std::string SafeFileName(const std::string& s) {
+  std::string out;
+  for (char c : s) out += std::isalnum(static_cast<unsigned char>(c)) || c == '-' ? c : '_';
+  return out.empty() ? std::string("x") : out;
+}
+
+// the document being written: HTML and Markdown side by side, plus files
+class Document {
+ public:
+  explicit Document(fs::path dir) : dir_(std::move(dir)) {}
+
+  void Heading(int level, const std::string& text, const std::string& anchor = "") {
+    html_ += fmt::format("<h{0}{2}>{1}</h{0}>\n", level, EscapeXml(text),
+                         anchor.empty() ? "" : " id=\"" + EscapeXml(anchor) + "\"");
+    md_ += std::string(static_cast<size_t>(level), '#') + " " + MdEscape(text) + "\n\n";
+  }
+
+  void Paragraph(const std::string& text, const std::string& css_class = "") {
+    html_ += fmt::format("<p{}>{}</p>\n", css_class.empty() ? "" : " class=\"" + css_class + "\"",
+                         EscapeXml(text));
+    md_ += MdEscape(text) + "\n\n";
+  }
+
+  void Preformatted(const std::string& text) {
+    html_ += "<pre>" + EscapeXml(text) + "</pre>\n";
+    md_ += "```\n" + text + (text.empty() || text.back() != '\n' ? "\n" : "") + "```\n\n";
+  }
+
+  // renders the table and writes <id>.csv (rows of several calls with the same id are appended)
+  void AddTable(const Table& t) {
+    if (t.rows.empty()) {
+      Paragraph(t.title + ": no rows.", "note");
+      return;
+    }
+    html_ += "<table>\n<caption>" + EscapeXml(t.title) + "</caption>\n<thead><tr>";
+    for (const auto& c : t.columns) html_ += "<th>" + EscapeXml(c) + "</th>";
+    html_ += "</tr></thead>\n<tbody>\n";
+    md_ += "**" + MdEscape(t.title) + "**\n\n|";
+    for (const auto& c : t.columns) md_ += " " + MdEscape(c) + " |";
+    md_ += "\n|";
+    for (size_t i = 0; i < t.columns.size(); ++i) md_ += " --- |";
+    md_ += "\n";
+    for (const auto& row : t.rows) {
+      html_ += "<tr>";
+      md_ += "|";
+      for (const auto& cell : row) {
+        html_ += "<td>" + EscapeXml(cell.text) + "</td>";
+        md_ += " " + MdEscape(cell.text) + " |";
+      }
+      html_ += "</tr>\n";
+      md_ += "\n";
+    }
+    html_ += "</tbody>\n</table>\n";
+    md_ += "\n";
+    // csv
+    std::string& csv = csv_[t.id];
+    if (csv.empty()) {
+      std::vector<std::string> header = t.columns;
+      header.insert(header.end(), t.csv_extra_columns.begin(), t.csv_extra_columns.end());
+      csv = CsvLine(header);
+    }
+    for (size_t r = 0; r < t.rows.size(); ++r) {
+      std::vector<std::string> fields;
+      for (const auto& cell : t.rows[r]) fields.push_back(cell.csv);
+      if (r < t.csv_extra.size()) {
+        fields.insert(fields.end(), t.csv_extra[r].begin(), t.csv_extra[r].end());
+      }
+      csv += CsvLine(fields);
+    }
+  }
+
+  // inline in HTML; a file beside report.md
+  void AddPlot(const std::string& svg, const std::string& stem, const std::string& title) {
+    std::string name = SafeFileName(stem);
+    for (int k = 2; plot_names_.count(name); ++k)
+      name = SafeFileName(stem) + "_" + std::to_string(k);
+    plot_names_.insert(name);
+    html_ += "<figure>" + svg + "</figure>\n";
+    md_ += "![" + MdEscape(title) + "](" + name + ".svg)\n\n";
+    files_.emplace_back(name + ".svg", svg);
+  }
+
+  void Warning(const std::string& text) {
+    html_ += "<p class=\"warning\">" + EscapeXml(text) + "</p>\n";
+    md_ += "> **" + MdEscape(text) + "**\n\n";
+  }
+
+  void RawCsv(const std::string& id, const std::string& text) { csv_[id] += text; }
+  void Html(const std::string& raw) { html_ += raw; }
+
+  std::vector<std::string> Write(const std::string& title) {
+    std::error_code ec;
+    fs::create_directories(dir_, ec);
+    if (ec) {
+      throw core::RuntimeError(
+          fmt::format("cannot create report directory '{}': {}", dir_.string(), ec.message()));
+    }
+    std::vector<std::string> written;
+    auto put = [&](const std::string& name, const std::string& text) {
+      const fs::path p = dir_ / name;
+      core::WriteFileAtomic(p.string(), text);
+      written.push_back(p.string());
+    };
+    put("index.html", HtmlPage(title));
+    put("report.md", md_);
+    for (const auto& [name, text] : files_) put(name, text);
+    for (const auto& [id, text] : csv_) put(id + ".csv", text);
+    return written;
+  }
+
+ private:
+  std::string HtmlPage(const std::string& title) const {
+    return "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>" +
+           EscapeXml(title) +
+           "</title>\n<style>\n"
+           "body{font-family:sans-serif;max-width:1150px;margin:1em auto;padding:0 1em;"
+           "color:#222;line-height:1.4}\n"
+           "table{border-collapse:collapse;margin:0.6em 0 1.2em;font-size:13px}\n"
+           "caption{text-align:left;font-weight:bold;padding:0.3em 0}\n"
+           "th,td{border:1px solid #ccc;padding:2px 7px;text-align:left;vertical-align:top}\n"
+           "th{background:#f0f0f0}\ntr:nth-child(even) td{background:#fafafa}\n"
+           "figure{margin:0.5em 0}\npre{background:#f6f6f6;padding:0.5em;overflow-x:auto;"
+           "font-size:12px}\n.note{color:#555;font-style:italic}\n"
+           ".warning{background:#fff3cd;border:1px solid #e0c060;padding:0.6em}\n"
+           "</style>\n</head>\n<body>\n" +
+           html_ + "</body>\n</html>\n";
+  }
+
+  fs::path dir_;
+  std::string html_;
+  std::string md_;
+  std::map<std::string, std::string> csv_;
+  std::vector<std::pair<std::string, std::string>> files_;
+  std::set<std::string> plot_names_;
+};
+
+// ---------------------------------------------------------------------------------------------
+// grouping and scores
+
+using Runs = std::vector<const RunRecord*>;
+
+// first-appearance order of a key
+template <typename F>
+std::vector<std::string> Ordered(const Runs& runs, F key) {
+  std::vector<std::string> out;
+  for (const RunRecord* r : runs) {
+    const std::string k = key(*r);
+    if (std::find(out.begin(), out.end(), k) == out.end()) out.push_back(k);
+  }
+  return out;
+}
+
+template <typename F>
+Runs Filter(const Runs& runs, F pred) {
+  Runs out;
+  for (const RunRecord* r : runs) {
+    if (pred(*r)) out.push_back(r);
+  }
+  return out;
+}
+
+// mean_return of the last evaluation with env_steps <= step
+std::optional<double> ScoreAt(const RunRecord& run, int64_t step) {
+  std::optional<double> score;
+  for (const EvalPoint& e : run.evals) {
+    if (e.env_steps <= step) score = e.mean_return;
+  }
+  return score;
+}
+
+std::vector<double> Scores(const Runs& runs, std::optional<int64_t> step) {
+  std::vector<double> out;
+  for (const RunRecord* r : runs) {
+    if (auto s = ScoreAt(*r, step ? *step : r->budget)) out.push_back(*s);
+  }
+  return out;
+}
+
+std::string Lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+std::string ProvenanceValue(const RunRecord& run, const std::string& key) {
+  for (const auto& [k, v] : run.provenance) {
+    if (k == key) return v;
+  }
+  return "";
+}
+
+std::string Distinct(const Runs& runs, const std::string& key) {
+  std::set<std::string> values;
+  for (const RunRecord* r : runs) {
+    const std::string v = ProvenanceValue(*r, key);
+    if (!v.empty()) values.insert(v);
+  }
+  if (values.empty()) return "unknown";
+  return core::Join(std::vector<std::string>(values.begin(), values.end()));
+}
+
+std::string Ci(double confidence) { return fmt::format("{:g} %", confidence * 100.0); }
+
+// ---------------------------------------------------------------------------------------------
+// the builder
+
+class Builder {
+ public:
+  Builder(const ReportData& data, const ReportOptions& options, Document& doc)
+      : data_(data), options_(options), doc_(doc) {
+    for (const RunRecord& r : data_.runs) {
+      all_.push_back(&r);
+      if (r.status == "done") done_.push_back(&r);
+    }
+    reference_ = LoadReference(options_.reference_path.empty() ? DefaultReferencePath()
+                                                               : options_.reference_path);
+  }
+
+  ReportSummary Build() {
+    ReportSummary summary;
+    summary.runs_total = static_cast<int>(all_.size());
+    summary.runs_done = static_cast<int>(done_.size());
+    doc_.Heading(1, options_.title);
+    doc_.Paragraph(fmt::format("Sweep: {}. Runs: {} ({} done). Generated by qwr {}.",
+                               data_.sweep.empty() ? "all runs" : data_.sweep, all_.size(),
+                               done_.size(), core::VersionString()));
+    if (all_.empty()) {
+      summary.message = "no runs to report" +
+                        (data_.sweep.empty() ? std::string() : " in sweep '" + data_.sweep + "'");
+      doc_.Warning("Nothing to report: " + summary.message +
+                   ". Run a sweep first (qwr sweep FILE).");
+      return summary;
+    }
+    if (done_.empty()) {
+      summary.message = fmt::format(
+          "none of the {} runs finished (no run has status done); "
+          "see the run list for their status and messages",
+          all_.size());
+      doc_.Warning("No results: " + summary.message + ".");
+      Provenance();
+      return summary;
+    }
+    summary.has_results = true;
+    Protocol();
+    FinalScores();
+    Runtime();
+    Curves();
+    Aggregates();
+    DegenerateSection();
+    Provenance();
+    summary.message = fmt::format("report of {} runs ({} done)", all_.size(), done_.size());
+    return summary;
+  }
+
+ private:
+  core::Rng Stream(const std::string& name) const {
+    return core::Rng::Derive(options_.bootstrap_seed, name);
+  }
+
+  bool IsRandom(const std::string& label) const { return label == options_.random_label; }
+  bool IsBehaviour(const std::string& label) const { return label == options_.behaviour_label; }
+
+  void Protocol() {
+    doc_.Heading(2, "Protocol", "protocol");
+    doc_.Paragraph(fmt::format(
+        "Only runs with status done enter the statistics; all others are counted and listed in "
+        "the provenance section. A run's score at step S is the mean return of its last "
+        "evaluation at or before S; at the budget, each run's own budget is used. Confidence "
+        "intervals are {} percentile bootstrap intervals; bootstrap seed {}, {} replicates for "
+        "aggregates, {} for performance profiles and probability of improvement, {} for "
+        "per-environment means, differences and curve bands. Quantiles use linear "
+        "interpolation (numpy's default); std uses n - 1.",
+        Ci(options_.confidence), options_.bootstrap_seed, options_.aggregate_reps,
+        options_.profile_reps, options_.comparison_reps));
+  }
+
+  // the reference algorithm name of a label
+  std::string PaperName(const std::string& label, const Runs& runs) const {
+    if (auto it = options_.paper_algorithm.find(label); it != options_.paper_algorithm.end()) {
+      return it->second;
+    }
+    return label;
+  }
+
+  void FinalScoreTable(std::optional<int64_t> step) {
+    for (const std::string& suite : Ordered(done_, [](const RunRecord& r) { return r.suite; })) {
+      const Runs in_suite = Filter(done_, [&](const RunRecord& r) { return r.suite == suite; });
+      Table t;
+      t.id = "final_scores";
+      t.title = fmt::format("Final scores, suite {}, {}", suite,
+                            step ? fmt::format("at {} env steps", *step) : "at the budget");
+      t.columns = {
+          "suite", "env",         "label",        "step",
+          "n",     "mean ± std",  "median [IQR]", "mean " + Ci(options_.confidence) + " CI",
+          "paper", "paper steps", "ours − paper", "paper in our CI"};
+      t.csv_extra_columns = {"std", "q25", "q75", "ci_lo", "ci_hi", "paper_spread", "paper_source"};
+      for (const std::string& env : Ordered(in_suite, [](const RunRecord& r) { return r.env; })) {
+        const Runs in_env = Filter(in_suite, [&](const RunRecord& r) { return r.env == env; });
+        for (const std::string& label : Ordered(in_env, LabelOf)) {
+          const Runs group =
+              Filter(in_env, [&](const RunRecord& r) { return LabelOf(r) == label; });
+          const std::vector<double> s = Scores(group, step);
+          if (s.empty()) continue;
+          std::set<int64_t> budgets;
+          for (const RunRecord* r : group) budgets.insert(r->budget);
+          const int64_t at = step ? *step : *budgets.rbegin();
+          std::string step_text = std::to_string(at);
+          if (!step && budgets.size() > 1)
+            step_text = "budgets " + std::to_string(*budgets.begin()) + "–" + step_text;
+          const double mean = Mean(s), sd = StdDev(s);
+          const double q25 = Quantile(s, 0.25), q75 = Quantile(s, 0.75);
+          core::Rng rng = Stream(fmt::format("final/{}/{}/{}/{}", suite, env, label, at));
+          const Estimate ci = StratifiedBootstrap(
+              {s}, [](const TaskScores& x) { return Mean(x[0]); }, options_.comparison_reps, rng,
+              options_.confidence);
+          std::vector<Cell> row = {
+              Txt(suite),
+              Txt(env),
+              Txt(label),
+              Txt(step_text),
+              Int(static_cast<int64_t>(s.size())),
+              PlusMinus(mean, sd),
+              Cell{fmt::format("{} [{}, {}]", FormatNumber(Median(s)), FormatNumber(q25),
+                               FormatNumber(q75)),
+                   fmt::format("{:.10g}", Median(s))},
+              Cell{fmt::format("[{}, {}]", FormatNumber(ci.lo), FormatNumber(ci.hi)),
+                   fmt::format("{:.10g}", ci.point)}};
+          const ReferenceRow* ref =
+              FindReference(reference_, suite, env, PaperName(label, group), at);
+          std::string spread, source;
+          if (ref) {
+            row.push_back(ref->spread ? PlusMinus(ref->value, *ref->spread) : Num(ref->value));
+            row.push_back(Int(ref->env_steps));
+            row.push_back(Num(mean - ref->value));
+            if (ref->env_steps == at) {
+              row.push_back(Txt(ref->value >= ci.lo && ref->value <= ci.hi ? "yes" : "no"));
+            } else {
+              row.push_back(Txt("n/a (steps differ)"));
+            }
+            spread = ref->spread ? fmt::format("{:.10g}", *ref->spread) : "";
+            source = ref->source;
+          } else {
+            for (int k = 0; k < 4; ++k) row.push_back(Txt(k == 0 ? "—" : ""));
+          }
+          t.rows.push_back(std::move(row));
+          t.csv_extra.push_back({fmt::format("{:.10g}", sd), fmt::format("{:.10g}", q25),
+                                 fmt::format("{:.10g}", q75), fmt::format("{:.10g}", ci.lo),
+                                 fmt::format("{:.10g}", ci.hi), spread, source});
+        }
+      }
+      doc_.AddTable(t);
+      if (Lower(suite) == "mujoco") {
+        doc_.Paragraph(fmt::format(
+            "Environment versions: the paper's values are Gym v2 environments on mujoco-py; ours "
+            "are Gym v4 semantics on MuJoCo {} (see each env header for the differences).",
+            Distinct(in_suite, "mujoco_version")));
+      } else if (Lower(suite) == "minatar") {
+        doc_.Paragraph(
+            "MinAtar games are not the Atari (ALE) games of the paper's Table 2: no paper value is "
+            "set beside them.");
+      }
+    }
+  }
+
+  void FinalScores() {
+    doc_.Heading(2, "Final scores", "final-scores");
+    doc_.Paragraph(
+        "Per environment and label: mean ± std over seeds, median [25 %, 75 % quantiles], n seeds, "
+        "bootstrap CI of the mean over seeds; beside it the published value of the same suite and "
+        "environment (reference-results.csv), the difference, and whether the published value lies "
+        "in our CI (only when it was measured at the same step).");
+    FinalScoreTable(std::nullopt);
+    for (int64_t step : options_.extra_steps) FinalScoreTable(step);
+  }
+
+  void Runtime() {
+    doc_.Heading(2, "Runtime", "runtime");
+    Table t;
+    t.id = "runtime";
+    t.title = "Runtime per run (done runs)";
+    t.columns = {"suite", "env", "label", "n", "wall s (mean ± std)", "CPU s (mean ± std)"};
+    for (const std::string& env : Ordered(done_, [](const RunRecord& r) { return r.env; })) {
+      const Runs in_env = Filter(done_, [&](const RunRecord& r) { return r.env == env; });
+      for (const std::string& label : Ordered(in_env, LabelOf)) {
+        const Runs g = Filter(in_env, [&](const RunRecord& r) { return LabelOf(r) == label; });
+        std::vector<double> wall, cpu;
+        for (const RunRecord* r : g) {
+          wall.push_back(r->wall_seconds);
+          cpu.push_back(r->cpu_seconds);
+        }
+        t.rows.push_back({Txt(g.front()->suite), Txt(env), Txt(label),
+                          Int(static_cast<int64_t>(g.size())), PlusMinus(Mean(wall), StdDev(wall)),
+                          PlusMinus(Mean(cpu), StdDev(cpu))});
+      }
+    }
+    doc_.AddTable(t);
+  }
+
+  // one plot of every label's mean curve on env `env` against `axis` (steps or wall seconds)
+  void CurvePlot(const std::string& env, const Runs& in_env, bool wall) {
+    PlotSpec spec;
+    spec.title = fmt::format("{}: return vs {}", env, wall ? "wall time" : "env steps");
+    spec.x_label = wall ? "wall-clock seconds" : "env steps";
+    spec.y_label = "evaluation return";
+    double x_max = 0.0;
+    bool any = false;
+    for (const RunRecord* r : in_env) {
+      for (const EvalPoint& e : r->evals) {
+        x_max = std::max(x_max, wall ? e.wall_seconds : static_cast<double>(e.env_steps));
+        any = true;
+      }
+    }
+    if (!any) return;
+    const std::vector<double> grid = LinearGrid(0.0, x_max, options_.curve_points);
+    std::string csv;
+    for (const std::string& label : Ordered(in_env, LabelOf)) {
+      const Runs g = Filter(in_env, [&](const RunRecord& r) { return LabelOf(r) == label; });
+      std::vector<std::vector<double>> curves;
+      for (const RunRecord* r : g) {
+        std::vector<double> x, y;
+        for (const EvalPoint& e : r->evals) {
+          x.push_back(wall ? e.wall_seconds : static_cast<double>(e.env_steps));
+          y.push_back(e.mean_return);
+        }
+        curves.push_back(ResampleCurve(x, y, grid));
+      }
+      core::Rng rng = Stream(fmt::format("curve/{}/{}/{}", env, label, wall ? "wall" : "steps"));
+      const CurveBand band =
+          BootstrapMeanCurve(curves, options_.comparison_reps, rng, options_.confidence);
+      spec.series.push_back(
+          {fmt::format("{} (n={})", label, g.size()), grid, band.mean, band.lo, band.hi});
+      for (size_t i = 0; i < grid.size(); ++i) {
+        if (band.n[i] == 0) continue;
+        csv += CsvLine({g.front()->suite, env, label, wall ? "wall_seconds" : "env_steps",
+                        fmt::format("{:.10g}", grid[i]), fmt::format("{:.10g}", band.mean[i]),
+                        fmt::format("{:.10g}", band.lo[i]), fmt::format("{:.10g}", band.hi[i]),
+                        std::to_string(band.n[i])});
+      }
+    }
+    spec.caption = fmt::format(
+        "Mean evaluation return over seeds (done runs), each run interpolated linearly onto {} "
+        "grid points and never extrapolated beyond its first or last evaluation; shaded band: "
+        "{} percentile bootstrap CI of the mean over runs ({} replicates, seed {}).",
+        grid.size(), Ci(options_.confidence), options_.comparison_reps, options_.bootstrap_seed);
+    doc_.AddPlot(LinePlotSvg(spec), fmt::format("curve_{}_{}", env, wall ? "wall" : "steps"),
+                 spec.title);
+    if (!curves_header_written_) {
+      doc_.RawCsv("curves",
+                  CsvLine({"suite", "env", "label", "axis", "x", "mean", "lo", "hi", "n"}));
+      curves_header_written_ = true;
+    }
+    doc_.RawCsv("curves", csv);
+  }
+
+  void Curves() {
+    doc_.Heading(2, "Learning curves", "curves");
+    for (const std::string& env : Ordered(done_, [](const RunRecord& r) { return r.env; })) {
+      const Runs in_env = Filter(done_, [&](const RunRecord& r) { return r.env == env; });
+      doc_.Heading(3, env);
+      CurvePlot(env, in_env, /*wall=*/false);
+      CurvePlot(env, in_env, /*wall=*/true);
+    }
+  }
+
+  void Aggregates() {
+    doc_.Heading(2, "Aggregates across environments", "aggregates");
+    for (const std::string& suite : Ordered(done_, [](const RunRecord& r) { return r.suite; })) {
+      SuiteAggregates(suite);
+    }
+  }
+
+  void SuiteAggregates(const std::string& suite) {
+    const Runs in_suite = Filter(done_, [&](const RunRecord& r) { return r.suite == suite; });
+    const bool mujoco = Lower(suite) == "mujoco";
+    doc_.Heading(3, "Suite " + suite);
+    const std::vector<std::string> envs =
+        Ordered(in_suite, [](const RunRecord& r) { return r.env; });
+    std::vector<std::string> labels;
+    for (const std::string& l : Ordered(in_suite, LabelOf)) {
+      if (!IsRandom(l) && !IsBehaviour(l)) labels.push_back(l);
+    }
+
+    // normalization per env
+    Table norm;
+    norm.id = "normalization";
+    norm.title = "Normalization, suite " + suite;
+    norm.columns = {"suite", "env", "random", "random n", "reference", "reference source"};
+    std::map<std::string, std::pair<double, double>> bounds;  // env → (random, reference)
+    std::vector<std::string> notes;
+    for (const std::string& env : envs) {
+      const Runs in_env = Filter(in_suite, [&](const RunRecord& r) { return r.env == env; });
+      const std::vector<double> random =
+          Scores(Filter(in_env, [&](const RunRecord& r) { return IsRandom(LabelOf(r)); }), {});
+      std::optional<double> reference;
+      std::string source;
+      if (mujoco) {
+        reference = BestReference(reference_, "qwr_paper_table1", suite, env, 100000);
+        source = "best 100K value of the paper's Table 1";
+      } else {
+        for (const std::string& l : labels) {
+          const std::vector<double> s =
+              Scores(Filter(in_env, [&](const RunRecord& r) { return LabelOf(r) == l; }), {});
+          if (s.empty()) continue;
+          if (!reference || Mean(s) > *reference) {
+            reference = Mean(s);
+            source = "best mean in this report (" + l + ")";
+          }
+        }
+      }
+      if (random.empty()) {
+        notes.push_back(env + ": no " + options_.random_label + " runs");
+      } else if (!reference) {
+        notes.push_back(env + ": no reference value");
+      } else if (*reference == Mean(random)) {
+        notes.push_back(env + ": reference equals the random score");
+      } else {
+        bounds[env] = {Mean(random), *reference};
+      }
+      norm.rows.push_back({Txt(suite), Txt(env), random.empty() ? Txt("—") : Num(Mean(random)),
+                           Int(static_cast<int64_t>(random.size())),
+                           reference ? Num(*reference) : Txt("—"), Txt(source)});
+    }
+    doc_.Paragraph(fmt::format(
+        "Normalized score = (score − random) / (reference − random); random = the mean score of "
+        "this project's {} runs on the env; reference = {}.",
+        options_.random_label,
+        mujoco ? "the best 100K value of the paper's Table 1 for that env"
+               : "the best label mean on that env in this report"));
+    doc_.AddTable(norm);
+    if (!notes.empty()) {
+      doc_.Paragraph("Left out of the aggregates: " + core::Join(notes, "; ") + ".", "note");
+    }
+    if (bounds.empty() || labels.empty()) {
+      doc_.Paragraph("No environment of this suite can be normalized: no aggregates.", "note");
+      PerEnvComparisons(in_suite, envs, labels);
+      return;
+    }
+
+    // scores[label][task][run], tasks = normalizable envs where the label has scores
+    std::map<std::string, std::map<std::string, std::vector<double>>> normalized;
+    for (const std::string& l : labels) {
+      for (const auto& [env, b] : bounds) {
+        const std::vector<double> s = Scores(
+            Filter(in_suite, [&](const RunRecord& r) { return r.env == env && LabelOf(r) == l; }),
+            {});
+        if (s.empty()) continue;
+        for (double v : s) normalized[l][env].push_back(NormalizeScore(v, b.first, b.second));
+      }
+    }
+    auto task_scores = [&](const std::string& l, const std::vector<std::string>& on) {
+      TaskScores ts;
+      for (const std::string& env : on) ts.push_back(normalized[l][env]);
+      return ts;
+    };
+
+    Table agg;
+    agg.id = "aggregates";
+    agg.title = fmt::format(
+        "Aggregates of normalized scores, suite {} ({} CIs, stratified bootstrap, "
+        "{} replicates, seed {})",
+        suite, Ci(options_.confidence), options_.aggregate_reps, options_.bootstrap_seed);
+    agg.columns = {"suite", "label", "tasks", "runs"};
+    for (Aggregate a :
+         {Aggregate::kIqm, Aggregate::kMedian, Aggregate::kMean, Aggregate::kOptimalityGap}) {
+      agg.columns.emplace_back(AggregateName(a));
+      agg.csv_extra_columns.push_back(std::string(AggregateName(a)) + " lo");
+      agg.csv_extra_columns.push_back(std::string(AggregateName(a)) + " hi");
+    }
+    PlotSpec profile;
+    profile.title = "Performance profiles, suite " + suite;
+    double tau_max = 1.0;
+    for (const auto& [l, per_env] : normalized) {
+      for (const auto& [env, v] : per_env) {
+        for (double x : v) tau_max = std::max(tau_max, x);
+      }
+    }
+    const std::vector<double> taus = LinearGrid(0.0, tau_max, options_.profile_points);
+    std::string profile_csv;
+    for (const std::string& l : labels) {
+      std::vector<std::string> on;
+      for (const auto& [env, v] : normalized[l]) on.push_back(env);
+      if (on.empty()) continue;
+      const TaskScores ts = task_scores(l, on);
+      size_t runs = 0;
+      for (const auto& v : ts) runs += v.size();
+      std::vector<Cell> row = {Txt(suite), Txt(l), Int(static_cast<int64_t>(on.size())),
+                               Int(static_cast<int64_t>(runs))};
+      std::vector<std::string> extra;
+      for (Aggregate a :
+           {Aggregate::kIqm, Aggregate::kMedian, Aggregate::kMean, Aggregate::kOptimalityGap}) {
+        core::Rng rng = Stream(fmt::format("aggregate/{}/{}/{}", suite, l, AggregateName(a)));
+        const Estimate e =
+            BootstrapAggregate(ts, a, options_.aggregate_reps, rng, options_.confidence);
+        row.push_back(WithCi(e));
+        extra.push_back(fmt::format("{:.10g}", e.lo));
+        extra.push_back(fmt::format("{:.10g}", e.hi));
+      }
+      agg.rows.push_back(std::move(row));
+      agg.csv_extra.push_back(std::move(extra));
+      core::Rng rng = Stream(fmt::format("profile/{}/{}", suite, l));
+      const Profile p =
+          PerformanceProfile(ts, taus, options_.profile_reps, rng, options_.confidence);
+      profile.series.push_back({l, p.tau, p.fraction, p.lo, p.hi});
+      for (size_t i = 0; i < p.tau.size(); ++i) {
+        profile_csv += CsvLine({suite, l, fmt::format("{:.10g}", p.tau[i]),
+                                fmt::format("{:.10g}", p.fraction[i]),
+                                fmt::format("{:.10g}", p.lo[i]), fmt::format("{:.10g}", p.hi[i])});
+      }
+    }
+    doc_.AddTable(agg);
+    doc_.Paragraph(
+        "IQM: 25 % trimmed mean of all runs × tasks pooled; median and mean: over tasks of the "
+        "per-task mean; optimality gap: 1 − mean(min(score, 1)). Stratified bootstrap: runs are "
+        "resampled within each task.",
+        "note");
+
+    // probability of improvement per label pair on their common tasks
+    Table poi;
+    poi.id = "probability_of_improvement";
+    poi.title = fmt::format("Probability of improvement P(X > Y), suite {} ({} CI, {} replicates)",
+                            suite, Ci(options_.confidence), options_.profile_reps);
+    poi.columns = {"suite", "X", "Y", "common tasks", "P(X > Y)"};
+    poi.csv_extra_columns = {"lo", "hi"};
+    for (size_t i = 0; i < labels.size(); ++i) {
+      for (size_t j = i + 1; j < labels.size(); ++j) {
+        std::vector<std::string> common;
+        for (const auto& [env, v] : normalized[labels[i]]) {
+          if (normalized[labels[j]].count(env)) common.push_back(env);
+        }
+        if (common.empty()) continue;
+        core::Rng rng = Stream(fmt::format("poi/{}/{}/{}", suite, labels[i], labels[j]));
+        const Estimate e = BootstrapProbabilityOfImprovement(
+            task_scores(labels[i], common), task_scores(labels[j], common), options_.profile_reps,
+            rng, options_.confidence);
+        poi.rows.push_back({Txt(suite), Txt(labels[i]), Txt(labels[j]),
+                            Int(static_cast<int64_t>(common.size())), WithCi(e)});
+        poi.csv_extra.push_back({fmt::format("{:.10g}", e.lo), fmt::format("{:.10g}", e.hi)});
+      }
+    }
+    doc_.AddTable(poi);
+
+    profile.caption = fmt::format(
+        "Fraction of runs with normalized score > τ, averaged over tasks; {} τ values from 0 to "
+        "{}; band: {} stratified-bootstrap CI ({} replicates, seed {}).",
+        taus.size(), FormatNumber(tau_max), Ci(options_.confidence), options_.profile_reps,
+        options_.bootstrap_seed);
+    doc_.AddPlot(PerformanceProfileSvg(profile), "profile_" + suite, profile.title);
+    if (!profiles_header_written_) {
+      doc_.RawCsv("profiles", CsvLine({"suite", "label", "tau", "fraction", "lo", "hi"}));
+      profiles_header_written_ = true;
+    }
+    doc_.RawCsv("profiles", profile_csv);
+    PerEnvComparisons(in_suite, envs, labels);
+  }
+
+  void PerEnvComparisons(const Runs& in_suite, const std::vector<std::string>& envs,
+                         const std::vector<std::string>& labels) {
+    Table t;
+    t.id = "welch";
+    t.title = fmt::format(
+        "Per-environment comparisons (Welch's t-test; {} bootstrap CI of the "
+        "difference of means, {} replicates)",
+        Ci(options_.confidence), options_.comparison_reps);
+    t.columns = {"suite", "env", "X", "Y", "n X", "n Y", "mean X − mean Y", "CI", "t", "df", "p"};
+    t.csv_extra_columns = {"ci_lo", "ci_hi"};
+    for (const std::string& env : envs) {
+      for (size_t i = 0; i < labels.size(); ++i) {
+        for (size_t j = i + 1; j < labels.size(); ++j) {
+          auto scores = [&](const std::string& l) {
+            return Scores(
+                Filter(in_suite,
+                       [&](const RunRecord& r) { return r.env == env && LabelOf(r) == l; }),
+                {});
+          };
+          const std::vector<double> x = scores(labels[i]), y = scores(labels[j]);
+          if (x.size() < 2 || y.size() < 2) continue;
+          const WelchResult w = WelchTTest(x, y);
+          core::Rng rng = Stream(fmt::format("difference/{}/{}/{}", env, labels[i], labels[j]));
+          const Estimate d =
+              BootstrapMeanDifference(x, y, options_.comparison_reps, rng, options_.confidence);
+          t.rows.push_back({Txt(in_suite.front()->suite), Txt(env), Txt(labels[i]), Txt(labels[j]),
+                            Int(static_cast<int64_t>(x.size())),
+                            Int(static_cast<int64_t>(y.size())), Num(d.point),
+                            Cell{fmt::format("[{}, {}]", FormatNumber(d.lo), FormatNumber(d.hi)),
+                                 fmt::format("{:.10g}", d.point)},
+                            Num(w.t), Num(w.df), Num(w.p)});
+          t.csv_extra.push_back({fmt::format("{:.10g}", d.lo), fmt::format("{:.10g}", d.hi)});
+        }
+      }
+    }
+    doc_.AddTable(t);
+  }
+
+  void DegenerateSection() {
+    const Runs chain = Filter(done_, [&](const RunRecord& r) {
+      return Lower(r.suite) == "toy" && r.env.rfind(options_.degenerate_env_prefix, 0) == 0;
+    });
+    if (chain.empty()) return;
+    doc_.Heading(2, "State determines action (Theorem 1)", "degenerate");
+    doc_.Paragraph(
+        "Theorem 1 of the QWR paper: when every state in the replay buffer occurs with a single "
+        "action (the state determines the action), AWR's advantage-weighted regression has the "
+        "buffer action as its only target in each state, whatever the weights, so AWR converges "
+        "to the behaviour policy: its agreement with buffer actions and the log-probability of "
+        "buffer actions rise, and its return cannot exceed the behaviour policy's. QWR samples "
+        "actions from the stored policy and weights them by a learned Q-function, so it is not "
+        "bound to the buffer actions and can improve.");
+    for (const std::string& env : Ordered(chain, [](const RunRecord& r) { return r.env; })) {
+      ChainEnv(env, Filter(chain, [&](const RunRecord& r) { return r.env == env; }));
+    }
+  }
+
+  void ChainEnv(const std::string& env, const Runs& runs) {
+    doc_.Heading(3, env);
+    const Runs awr = Filter(runs, [](const RunRecord& r) { return Lower(r.algo) == "awr"; });
+    // per-iteration means of the two statistics over AWR runs
+    std::set<int> iterations;
+    for (const RunRecord* r : awr) {
+      for (const IterationStat& s : r->iteration_stats) {
+        if (s.key == "buffer_action_agreement" || s.key == "buffer_action_logprob") {
+          iterations.insert(s.iteration);
+        }
+      }
+    }
+    Table it;
+    it.id = "degenerate_iterations";
+    it.title = env + ": AWR per iteration (mean over runs)";
+    it.columns = {"env", "iteration", "runs", "buffer_action_agreement", "buffer_action_logprob"};
+    const std::vector<int> iters(iterations.begin(), iterations.end());
+    std::vector<double> grid(iters.begin(), iters.end());
+    std::map<std::string, std::vector<std::vector<double>>> per_key;
+    for (const std::string key : {"buffer_action_agreement", "buffer_action_logprob"}) {
+      for (const RunRecord* r : awr) {
+        std::vector<double> v(iters.size(), kNaN);
+        for (const IterationStat& s : r->iteration_stats) {
+          if (s.key != key) continue;
+          const auto pos =
+              std::lower_bound(iters.begin(), iters.end(), s.iteration) - iters.begin();
+          v[static_cast<size_t>(pos)] = s.value;
+        }
+        per_key[key].push_back(std::move(v));
+      }
+    }
+    PlotSpec agreement;
+    agreement.title = env + ": AWR agreement with buffer actions";
+    agreement.x_label = "iteration";
+    agreement.y_label = "buffer_action_agreement";
+    double last_agreement = kNaN;
+    int last_iteration = 0;
+    if (!iters.empty()) {
+      core::Rng rng = Stream("degenerate/" + env);
+      const CurveBand a = BootstrapMeanCurve(per_key["buffer_action_agreement"],
+                                             options_.comparison_reps, rng, options_.confidence);
+      const CurveBand l = BootstrapMeanCurve(per_key["buffer_action_logprob"],
+                                             options_.comparison_reps, rng, options_.confidence);
+      for (size_t i = 0; i < iters.size(); ++i) {
+        it.rows.push_back({Txt(env), Int(iters[i]), Int(std::max(a.n[i], l.n[i])), Num(a.mean[i]),
+                           Num(l.mean[i])});
+        if (!std::isnan(a.mean[i])) {
+          last_agreement = a.mean[i];
+          last_iteration = iters[i];
+        }
+      }
+      agreement.series.push_back({"AWR", grid, a.mean, a.lo, a.hi});
+      agreement.caption = fmt::format(
+          "Mean over {} AWR runs of the fraction of buffer states where AWR's deterministic action "
+          "matches the buffer action; band: {} bootstrap CI over runs.",
+          awr.size(), Ci(options_.confidence));
+    }
+    doc_.AddTable(it);
+    if (!iters.empty()) doc_.AddPlot(LinePlotSvg(agreement), "degenerate_" + env, agreement.title);
+
+    // returns of AWR, QWR and the behaviour policy
+    Table ret;
+    ret.id = "degenerate_returns";
+    ret.title = env + ": final returns";
+    ret.columns = {"env", "label",      "algo",
+                   "n",   "mean ± std", "mean " + Ci(options_.confidence) + " CI"};
+    struct Group {
+      std::string label;
+      std::vector<double> scores;
+    };
+    std::vector<Group> awr_groups, qwr_groups;
+    std::optional<Group> behaviour;
+    for (const std::string& label : Ordered(runs, LabelOf)) {
+      const Runs g = Filter(runs, [&](const RunRecord& r) { return LabelOf(r) == label; });
+      const std::string algo = Lower(g.front()->algo);
+      const bool is_behaviour = IsBehaviour(label);
+      if (!is_behaviour && algo != "awr" && algo != "qwr") continue;
+      Group grp{label, Scores(g, {})};
+      if (grp.scores.empty()) continue;
+      core::Rng rng = Stream("degenerate/" + env + "/" + label);
+      const Estimate ci = StratifiedBootstrap(
+          {grp.scores}, [](const TaskScores& x) { return Mean(x[0]); }, options_.comparison_reps,
+          rng, options_.confidence);
+      ret.rows.push_back({Txt(env), Txt(label), Txt(g.front()->algo),
+                          Int(static_cast<int64_t>(grp.scores.size())),
+                          PlusMinus(Mean(grp.scores), StdDev(grp.scores)),
+                          Cell{fmt::format("[{}, {}]", FormatNumber(ci.lo), FormatNumber(ci.hi)),
+                               fmt::format("{:.10g}", ci.point)}});
+      if (is_behaviour) {
+        behaviour = grp;
+      } else if (algo == "awr") {
+        awr_groups.push_back(grp);
+      } else {
+        qwr_groups.push_back(grp);
+      }
+    }
+    doc_.AddTable(ret);
+    doc_.Paragraph(Explain(env, last_agreement, last_iteration, awr.size(), awr_groups, qwr_groups,
+                           behaviour ? &behaviour->scores : nullptr,
+                           behaviour ? behaviour->label : options_.behaviour_label));
+  }
+
+  // the generated explanation, from the numbers
+  template <typename G>
+  std::string Explain(const std::string& env, double agreement, int iteration, size_t awr_runs,
+                      const std::vector<G>& awr, const std::vector<G>& qwr,
+                      const std::vector<double>* behaviour, const std::string& behaviour_label) {
+    constexpr double kCloneThreshold = 0.9;
+    std::vector<std::string> parts;
+    bool consistent = true, decided = false;
+    if (std::isnan(agreement)) {
+      parts.push_back("No AWR run recorded buffer_action_agreement, so cloning cannot be checked.");
+    } else {
+      decided = true;
+      const bool clones = agreement >= kCloneThreshold;
+      consistent = consistent && clones;
+      parts.push_back(fmt::format(
+          "At iteration {} AWR's actions agree with the buffer actions in {} of states (mean over "
+          "{} runs): {}.",
+          iteration, FormatNumber(agreement), awr_runs,
+          clones ? fmt::format("at least {}, AWR clones the buffer as predicted",
+                               FormatNumber(kCloneThreshold))
+                 : fmt::format("below {}, AWR does not clone the buffer as predicted",
+                               FormatNumber(kCloneThreshold))));
+    }
+    if (behaviour == nullptr) {
+      parts.push_back("There are no " + behaviour_label +
+                      " runs, so returns cannot be compared with the behaviour policy.");
+    }
+    auto compare = [&](const G& g, bool is_awr) {
+      if (behaviour == nullptr) return;
+      core::Rng rng = Stream("degenerate/" + env + "/" + g.label + "/vs-behaviour");
+      const Estimate d = BootstrapMeanDifference(g.scores, *behaviour, options_.comparison_reps,
+                                                 rng, options_.confidence);
+      const bool above = d.lo > 0.0, below = d.hi < 0.0;
+      std::string verdict;
+      if (is_awr) {
+        decided = true;
+        consistent = consistent && !above;
+        verdict = above ? "AWR is above the behaviour policy, which contradicts the prediction"
+                        : "AWR does not exceed the behaviour policy, as predicted";
+      } else {
+        verdict = above ? "QWR improves on the behaviour policy"
+                        : (below ? "QWR is below the behaviour policy"
+                                 : "QWR's improvement over the behaviour policy is not resolved");
+      }
+      parts.push_back(fmt::format("{} − {}: {} ({} CI [{}, {}]): {}.", g.label, behaviour_label,
+                                  FormatNumber(d.point), Ci(options_.confidence),
+                                  FormatNumber(d.lo), FormatNumber(d.hi), verdict));
+    };
+    for (const G& g : awr) compare(g, true);
+    for (const G& g : qwr) compare(g, false);
+    if (decided) {
+      parts.push_back(consistent
+                          ? "The data is consistent with Theorem 1 on " + env + "."
+                          : "The data does not show what Theorem 1 predicts on " + env + ".");
+    } else {
+      parts.push_back("The data is insufficient to check Theorem 1 on " + env + ".");
+    }
+    return core::Join(parts, " ");
+  }
+
+  void Provenance() {
+    doc_.Heading(2, "Provenance", "provenance");
+    // runs per status
+    Table status;
+    status.id = "runs_per_status";
+    status.title = "Runs per status";
+    status.columns = {"status", "runs"};
+    for (const std::string& s : Ordered(all_, [](const RunRecord& r) { return r.status; })) {
+      status.rows.push_back({Txt(s), Int(static_cast<int64_t>(Filter(all_, [&](const RunRecord& r) {
+                                                                return r.status == s;
+                                                              }).size()))});
+    }
+    doc_.AddTable(status);
+
+    // every run not done, with its message
+    Table bad;
+    bad.id = "runs_not_done";
+    bad.title = "Runs that did not finish (not in the statistics)";
+    bad.columns = {"run_id", "label", "env", "seed", "status", "message"};
+    for (const RunRecord* r : all_) {
+      if (r->status == "done") continue;
+      bad.rows.push_back({Txt(r->run_id), Txt(LabelOf(*r)), Txt(r->env),
+                          Int(static_cast<int64_t>(r->seed)), Txt(r->status), Txt(r->message)});
+    }
+    doc_.AddTable(bad);
+
+    // build and machine facts: each key with its distinct values
+    Table prov;
+    prov.id = "provenance";
+    prov.title = "Build and machine (distinct values over runs)";
+    prov.columns = {"item", "value", "runs"};
+    std::vector<std::string> keys;
+    for (const RunRecord* r : all_) {
+      for (const auto& [k, v] : r->provenance) {
+        if (std::find(keys.begin(), keys.end(), k) == keys.end()) keys.push_back(k);
+      }
+    }
+    for (const std::string& k : keys) {
+      std::map<std::string, int> counts;
+      for (const RunRecord* r : all_) {
+        const std::string v = ProvenanceValue(*r, k);
+        if (!v.empty()) ++counts[v];
+      }
+      for (const auto& [v, n] : counts) prov.rows.push_back({Txt(k), Txt(v), Int(n)});
+    }
+    doc_.AddTable(prov);
+
+    // resolved settings per label (distinct texts, with the envs they were used on)
+    doc_.Heading(3, "Resolved settings per label");
+    std::string settings_csv = CsvLine({"label", "algo", "preset", "envs", "settings"});
+    for (const std::string& label : Ordered(all_, LabelOf)) {
+      const Runs g = Filter(all_, [&](const RunRecord& r) { return LabelOf(r) == label; });
+      std::vector<std::string> texts;
+      for (const RunRecord* r : g) {
+        if (std::find(texts.begin(), texts.end(), r->settings) == texts.end()) {
+          texts.push_back(r->settings);
+        }
+      }
+      for (const std::string& text : texts) {
+        const Runs same = Filter(g, [&](const RunRecord& r) { return r.settings == text; });
+        const std::string envs =
+            core::Join(Ordered(same, [](const RunRecord& r) { return r.env; }));
+        doc_.Paragraph(fmt::format("{} (algo {}, preset {}; envs: {}):", label, same.front()->algo,
+                                   same.front()->preset.empty() ? "none" : same.front()->preset,
+                                   envs));
+        doc_.Preformatted(text.empty() ? "(no settings recorded)" : text);
+        settings_csv += CsvLine({label, same.front()->algo, same.front()->preset, envs, text});
+      }
+    }
+    doc_.RawCsv("settings", settings_csv);
+
+    // every run, one line each
+    std::string runs_csv =
+        CsvLine({"run_id", "algo", "label", "preset", "env", "suite", "seed", "status", "budget",
+                 "final_score", "wall_seconds", "cpu_seconds", "message"});
+    for (const RunRecord* r : all_) {
+      const auto s = ScoreAt(*r, r->budget);
+      runs_csv +=
+          CsvLine({r->run_id, r->algo, LabelOf(*r), r->preset, r->env, r->suite,
+                   std::to_string(r->seed), r->status, std::to_string(r->budget),
+                   s ? fmt::format("{:.10g}", *s) : "", fmt::format("{:.10g}", r->wall_seconds),
+                   fmt::format("{:.10g}", r->cpu_seconds), r->message});
+    }
+    doc_.RawCsv("runs", runs_csv);
+  }
+
+  const ReportData& data_;
+  const ReportOptions& options_;
+  Document& doc_;
+  Runs all_;
+  Runs done_;
+  std::vector<ReferenceRow> reference_;
+  bool curves_header_written_ = false;
+  bool profiles_header_written_ = false;
+};
+
+}  // namespace
+
+ReportSummary BuildReport(const ReportData& data, const ReportOptions& options,
+                          const std::string& out_dir) {
+  if (options.confidence <= 0.0 || options.confidence >= 1.0) {
+    throw core::UsageError(fmt::format("confidence must be in (0, 1), got {}", options.confidence));
+  }
+  if (options.aggregate_reps < 1 || options.profile_reps < 1 || options.comparison_reps < 1) {
+    throw core::UsageError("bootstrap replicate counts must be positive");
+  }
+  Document doc(out_dir);
+  ReportSummary summary = Builder(data, options, doc).Build();
+  summary.files = doc.Write(options.title);
+  return summary;
+}
+
+}  // namespace qwr::reports

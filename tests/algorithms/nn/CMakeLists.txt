@@ -1,0 +1,2 @@
+qwr_test(nn_tests SOURCES distributions_test.cc layers_test.cc normalizer_test.cc
+                          optimizers_test.cc q_network_test.cc LIBS qwr_nn)

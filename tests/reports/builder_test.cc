@@ -1,0 +1,429 @@
+// The report builder on a small fixed ReportData: table numbers against golden.py (numpy),
+// escaping, the degenerate inputs, and a render in headless Chromium.
+#include "reports/builder.h"
+
+#include <catch2/catch.hpp>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "reports/reference.h"
+#include "reports/svg.h"
+
+namespace qwr::reports {
+namespace {
+
+namespace fs = std::filesystem;
+using Catch::Detail::Approx;
+
+std::string ReadAll(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// a CSV file as rows of column → value (quoted fields supported)
+std::vector<std::map<std::string, std::string>> ReadCsv(const fs::path& p) {
+  const std::string text = ReadAll(p);
+  std::vector<std::vector<std::string>> rows(1);
+  std::string field;
+  bool quoted = false;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < text.size() && text[i + 1] == '"') {
+        field += '"';
+        ++i;
+      } else if (c == '"') {
+        quoted = false;
+      } else {
+        field += c;
+      }
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      rows.back().push_back(field);
+      field.clear();
+    } else if (c == '\n') {
+      rows.back().push_back(field);
+      field.clear();
+      rows.emplace_back();
+    } else {
+      field += c;
+    }
+  }
+  if (rows.back().empty()) rows.pop_back();
+  std::vector<std::map<std::string, std::string>> out;
+  for (size_t r = 1; r < rows.size(); ++r) {
+    std::map<std::string, std::string> m;
+    for (size_t c = 0; c < rows[0].size() && c < rows[r].size(); ++c) m[rows[0][c]] = rows[r][c];
+    out.push_back(m);
+  }
+  return out;
+}
+
+std::map<std::string, std::string> FindRow(
+    const std::vector<std::map<std::string, std::string>>& rows,
+    const std::map<std::string, std::string>& match) {
+  for (const auto& row : rows) {
+    bool ok = true;
+    for (const auto& [k, v] : match) ok = ok && row.count(k) && row.at(k) == v;
+    if (ok) return row;
+  }
+  FAIL("no row matches");
+  return {};
+}
+
+double D(const std::map<std::string, std::string>& row, const std::string& key) {
+  REQUIRE(row.count(key));
+  return std::stod(row.at(key));
+}
+
+RunRecord Run(const std::string& env, const std::string& suite, const std::string& algo,
+              const std::string& label, uint64_t seed, double half, double final) {
+  RunRecord r;
+  r.run_id = env + "-" + label + "-" + std::to_string(seed);
+  r.algo = algo;
+  r.label = label;
+  r.preset = "paper";
+  r.env = env;
+  r.suite = suite;
+  r.seed = seed;
+  r.status = "done";
+  r.settings = "algo = " + algo + "\nlr = 0.0003\n";
+  r.provenance = {
+      {"code_version", "abc123"}, {"mujoco_version", "2.2.2"}, {"cpu_model", "TestCPU"}};
+  r.wall_seconds = 100.0 + seed;
+  r.cpu_seconds = 90.0 + seed;
+  r.budget = 100000;
+  r.evals = {
+      {0, 0.0, 0.0, 0.0}, {50000, half, 1.0, 50.0 + seed}, {100000, final, 1.0, 100.0 + seed}};
+  return r;
+}
+
+// the fixed data set of golden.py plus a failed run and a state-determines-action env
+ReportData GoldenData() {
+  ReportData d;
+  d.sweep = "golden";
+  const std::map<std::pair<std::string, std::string>, std::vector<double>> final = {
+      {{"Hopper", "QWR-LSE"}, {1500, 1900, 1620}},  {{"Hopper", "QWR-MAX"}, {1700, 1400, 1650}},
+      {{"Hopper", "AWR"}, {100, 160, 90}},          {{"Hopper", "Random"}, {20, 30}},
+      {{"Walker2d", "QWR-LSE"}, {1200, 1350, 990}}, {{"Walker2d", "QWR-MAX"}, {1000, 1400, 1100}},
+      {{"Walker2d", "AWR"}, {60, 75, 40}},          {{"Walker2d", "Random"}, {5, 15}}};
+  for (const auto& [key, scores] : final) {
+    const std::string& label = key.second;
+    const std::string algo = label == "AWR" ? "awr" : (label == "Random" ? "random" : "qwr");
+    for (size_t s = 0; s < scores.size(); ++s) {
+      d.runs.push_back(Run(key.first, "mujoco", algo, label, s, scores[s] / 2, scores[s]));
+    }
+  }
+  RunRecord failed = Run("Hopper", "mujoco", "qwr", "QWR-LSE", 7, 1.0, 2.0);
+  failed.status = "failed";
+  failed.message = "<b>diverged</b> at step 5, \"nan\"";
+  failed.evals.resize(2);
+  d.runs.push_back(failed);
+
+  // the chain: AWR clones (agreement → 1, return = behaviour's), QWR improves
+  const std::vector<std::vector<double>> agreement = {{0.5, 0.9, 1.0}, {0.6, 0.95, 1.0}};
+  const std::vector<std::vector<double>> logprob = {{-2.0, -1.0, -0.2}, {-1.8, -0.9, -0.1}};
+  for (uint64_t s = 0; s < 2; ++s) {
+    RunRecord awr = Run("ChainCont", "toy", "awr", "AWR", s, 8.0, 10.0 + s);
+    for (int i = 0; i < 3; ++i) {
+      awr.iteration_stats.push_back(
+          {i + 1, 1000 * (i + 1), "buffer_action_agreement", agreement[s][i]});
+      awr.iteration_stats.push_back(
+          {i + 1, 1000 * (i + 1), "buffer_action_logprob", logprob[s][i]});
+    }
+    d.runs.push_back(awr);
+    d.runs.push_back(Run("ChainCont", "toy", "qwr", "QWR-LSE", s, 20.0, 30.0 + 2 * s));
+    d.runs.push_back(Run("ChainCont", "toy", "behaviour", "Behaviour", s, 10.0 + s, 10.0 + s));
+  }
+  return d;
+}
+
+ReportOptions FastOptions() {
+  ReportOptions o;
+  o.aggregate_reps = 2000;
+  o.profile_reps = 500;
+  o.comparison_reps = 500;
+  o.bootstrap_seed = 17;
+  return o;
+}
+
+fs::path TempDir(const std::string& name) {
+  const fs::path p = fs::path(QWR_BINARY_DIR) / "test_reports" / name;
+  fs::remove_all(p);
+  return p;
+}
+
+TEST_CASE("XML escaping replaces every markup character") {
+  CHECK(EscapeXml("<a href='x'>&\"</a>") == "&lt;a href=&#39;x&#39;&gt;&amp;&quot;&lt;/a&gt;");
+  CHECK(EscapeXml("plain") == "plain");
+}
+
+TEST_CASE("Plot labels print whole numbers in full and round ticks") {
+  CHECK(FormatNumber(20000.0) == "20000");
+  CHECK(FormatNumber(1673.3333) == "1673");
+  CHECK(FormatNumber(0.93280391) == "0.9328");
+  CHECK(NiceTicks(0.0, 100000.0) == std::vector<double>{0, 20000, 40000, 60000, 80000, 100000});
+  // range 1.1 / 5 = 0.22 rounds up to the step 0.5
+  CHECK(NiceTicks(-0.05, 1.05) == std::vector<double>{0, 0.5, 1});
+}
+
+TEST_CASE("The reference file matches on suite and env and never sets MinAtar beside Atari") {
+  const auto rows = LoadReference(DefaultReferencePath());
+  const ReferenceRow* hopper = FindReference(rows, "mujoco", "Hopper", "QWR-LSE", 100000);
+  REQUIRE(hopper != nullptr);
+  CHECK(hopper->value == 1758.0);
+  CHECK(*hopper->spread == 735.0);
+  CHECK(FindReference(rows, "minatar", "Breakout", "QWR-LSE", 100000) == nullptr);
+  CHECK(FindReference(rows, "atari", "Breakout", "QWR-LSE", 100000)->value == 8.0);
+  // SAC: the 100K paper row, not CleanRL's 1M row
+  CHECK(FindReference(rows, "mujoco", "Hopper", "SAC", 100000)->value == 1197.0);
+  CHECK(*BestReference(rows, "qwr_paper_table1", "mujoco", "Walker2d", 100000) == 1301.0);
+}
+
+TEST_CASE("The final-score table matches independently computed numbers") {
+  const fs::path dir = TempDir("golden");
+  const ReportSummary s = BuildReport(GoldenData(), FastOptions(), dir.string());
+  CHECK(s.has_results);
+  CHECK(s.runs_total == 29);
+  CHECK(s.runs_done == 28);
+  const auto rows = ReadCsv(dir / "final_scores.csv");
+  // golden.py
+  struct Expected {
+    std::string env, label;
+    double mean, std, median, q25, q75;
+  };
+  const std::vector<Expected> expected = {
+      {"Hopper", "QWR-LSE", 1673.33333333333, 205.264057577875, 1620, 1560, 1760},
+      {"Hopper", "QWR-MAX", 1583.33333333333, 160.727512683216, 1650, 1525, 1675},
+      {"Hopper", "AWR", 116.666666666667, 37.8593889720018, 100, 95, 130},
+      {"Walker2d", "QWR-LSE", 1180, 180.831413200251, 1200, 1095, 1275},
+      {"Walker2d", "AWR", 58.3333333333333, 17.5594229214212, 60, 50, 67.5},
+      {"Walker2d", "Random", 10, 7.07106781186548, 10, 7.5, 12.5}};
+  for (const Expected& e : expected) {
+    INFO(e.env << " " << e.label);
+    const auto row = FindRow(rows, {{"env", e.env}, {"label", e.label}});
+    CHECK(row.at("n") == (e.label == "Random" ? "2" : "3"));
+    CHECK(D(row, "mean ± std") == Approx(e.mean));
+    CHECK(D(row, "std") == Approx(e.std));
+    CHECK(D(row, "median [IQR]") == Approx(e.median));
+    CHECK(D(row, "q25") == Approx(e.q25));
+    CHECK(D(row, "q75") == Approx(e.q75));
+    CHECK(D(row, "ci_lo") <= e.mean);
+    CHECK(D(row, "ci_hi") >= e.mean);
+  }
+  // the paper's Table 1 beside ours, with the difference and the CI check
+  const auto lse = FindRow(rows, {{"env", "Hopper"}, {"label", "QWR-LSE"}});
+  CHECK(D(lse, "paper") == 1758.0);
+  CHECK(D(lse, "paper_spread") == 735.0);
+  CHECK(D(lse, "ours − paper") == Approx(1673.33333333333 - 1758.0));
+  const bool inside = D(lse, "ci_lo") <= 1758.0 && 1758.0 <= D(lse, "ci_hi");
+  CHECK(lse.at("paper in our CI") == (inside ? "yes" : "no"));
+  const auto awr = FindRow(rows, {{"env", "Walker2d"}, {"label", "AWR"}});
+  CHECK(D(awr, "paper") == 67.0);
+  // the failed run is not in the statistics
+  const auto runs = ReadCsv(dir / "runs.csv");
+  CHECK(runs.size() == 29);
+}
+
+TEST_CASE("The aggregates, probability of improvement and Welch tests match golden values") {
+  const fs::path dir = TempDir("aggregates");
+  BuildReport(GoldenData(), FastOptions(), dir.string());
+  const auto agg = ReadCsv(dir / "aggregates.csv");
+  struct Expected {
+    std::string label;
+    double iqm, median, mean, gap;
+  };
+  // golden.py: normalized by Random (own runs) and the best 100K value of Table 1
+  for (const Expected& e : std::vector<Expected>{
+           {"QWR-LSE", 0.932803916143678, 0.928709328448881, 0.928709328448881, 0.0912729895473851},
+           {"QWR-MAX", 0.885485224844377, 0.897578840833509, 0.897578840833509, 0.115201949251696},
+           {"AWR", 0.0424657500571, 0.0451667327432479, 0.0451667327432479, 0.954833267256752}}) {
+    INFO(e.label);
+    const auto row = FindRow(agg, {{"suite", "mujoco"}, {"label", e.label}});
+    CHECK(D(row, "IQM") == Approx(e.iqm));
+    CHECK(D(row, "Median") == Approx(e.median));
+    CHECK(D(row, "Mean") == Approx(e.mean));
+    CHECK(D(row, "Optimality gap") == Approx(e.gap));
+    CHECK(D(row, "IQM lo") <= e.iqm);
+    CHECK(D(row, "IQM hi") >= e.iqm);
+    CHECK(row.at("tasks") == "2");
+  }
+  const auto poi = ReadCsv(dir / "probability_of_improvement.csv");
+  CHECK(D(FindRow(poi, {{"X", "QWR-LSE"}, {"Y", "QWR-MAX"}}), "P(X > Y)") == Approx(0.5));
+  CHECK(D(FindRow(poi, {{"X", "AWR"}, {"Y", "QWR-LSE"}}), "P(X > Y)") == 0.0);
+  const auto welch = ReadCsv(dir / "welch.csv");
+  const auto w = FindRow(welch, {{"env", "Hopper"}, {"X", "QWR-LSE"}, {"Y", "QWR-MAX"}});
+  CHECK(D(w, "t") == Approx(0.597936618796748));
+  CHECK(D(w, "df") == Approx(3.78245124347172));
+  CHECK(D(w, "p") == Approx(0.583832086133502).epsilon(1e-6));
+  CHECK(D(w, "mean X − mean Y") == Approx(1673.33333333333 - 1583.33333333333));
+  const auto norm = ReadCsv(dir / "normalization.csv");
+  CHECK(D(FindRow(norm, {{"env", "Hopper"}}), "reference") == 1758.0);
+  CHECK(D(FindRow(norm, {{"env", "Hopper"}}), "random") == 25.0);
+}
+
+TEST_CASE("Curves are written for every env and label on both axes") {
+  const fs::path dir = TempDir("curves");
+  BuildReport(GoldenData(), FastOptions(), dir.string());
+  const auto curves = ReadCsv(dir / "curves.csv");
+  // Hopper QWR-LSE at 50000 steps: mean of the halves of 1500, 1900, 1620
+  bool found = false;
+  for (const auto& row : curves) {
+    if (row.at("env") == "Hopper" && row.at("label") == "QWR-LSE" &&
+        row.at("axis") == "env_steps" && std::stod(row.at("x")) == 50000.0) {
+      found = true;
+      CHECK(std::stod(row.at("mean")) == Approx((750.0 + 950.0 + 810.0) / 3.0));
+      CHECK(row.at("n") == "3");
+    }
+  }
+  // the step grid is linspace(0, 100000, 60) and holds no point at exactly 50000 unless odd;
+  // use an 11-point grid where it does
+  CHECK_FALSE(found);
+  ReportOptions o = FastOptions();
+  o.curve_points = 11;
+  BuildReport(GoldenData(), o, dir.string());
+  for (const auto& row : ReadCsv(dir / "curves.csv")) {
+    if (row.at("env") == "Hopper" && row.at("label") == "QWR-LSE" &&
+        row.at("axis") == "env_steps" && std::stod(row.at("x")) == 50000.0) {
+      found = true;
+      CHECK(std::stod(row.at("mean")) == Approx((750.0 + 950.0 + 810.0) / 3.0));
+    }
+  }
+  CHECK(found);
+  CHECK(fs::exists(dir / "curve_Hopper_steps.svg"));
+  CHECK(fs::exists(dir / "curve_Walker2d_wall.svg"));
+}
+
+TEST_CASE("The state-determines-action section reports AWR cloning the behaviour policy") {
+  const fs::path dir = TempDir("degenerate");
+  BuildReport(GoldenData(), FastOptions(), dir.string());
+  const auto it = ReadCsv(dir / "degenerate_iterations.csv");
+  const auto second = FindRow(it, {{"env", "ChainCont"}, {"iteration", "2"}});
+  CHECK(D(second, "buffer_action_agreement") == Approx((0.9 + 0.95) / 2));
+  CHECK(D(second, "buffer_action_logprob") == Approx((-1.0 - 0.9) / 2));
+  const std::string md = ReadAll(dir / "report.md");
+  CHECK(md.find("AWR clones the buffer as predicted") != std::string::npos);
+  CHECK(md.find("AWR does not exceed the behaviour policy, as predicted") != std::string::npos);
+  CHECK(md.find("QWR improves on the behaviour policy") != std::string::npos);
+  CHECK(md.find("The data is consistent with Theorem 1 on ChainCont.") != std::string::npos);
+}
+
+TEST_CASE("An AWR that beats the behaviour policy is reported as contradicting Theorem 1") {
+  ReportData d = GoldenData();
+  for (RunRecord& r : d.runs) {
+    if (r.env == "ChainCont" && r.algo == "awr") r.evals.back().mean_return += 50.0;
+  }
+  const fs::path dir = TempDir("degenerate_bad");
+  BuildReport(d, FastOptions(), dir.string());
+  const std::string md = ReadAll(dir / "report.md");
+  CHECK(md.find("contradicts the prediction") != std::string::npos);
+  CHECK(md.find("The data does not show what Theorem 1 predicts on ChainCont.") !=
+        std::string::npos);
+}
+
+TEST_CASE("Names from the data are escaped in the HTML and failed runs are listed") {
+  ReportData d = GoldenData();
+  for (RunRecord& r : d.runs) {
+    if (r.label == "QWR-MAX") r.label = "<script>alert(1)</script>";
+  }
+  const fs::path dir = TempDir("escape");
+  BuildReport(d, FastOptions(), dir.string());
+  const std::string html = ReadAll(dir / "index.html");
+  CHECK(html.find("<script") == std::string::npos);
+  CHECK(html.find("&lt;script&gt;alert(1)&lt;/script&gt;") != std::string::npos);
+  CHECK(html.find("<b>diverged</b>") == std::string::npos);
+  CHECK(html.find("&lt;b&gt;diverged&lt;/b&gt; at step 5, &quot;nan&quot;") != std::string::npos);
+  const auto bad = ReadCsv(dir / "runs_not_done.csv");
+  REQUIRE(bad.size() == 1);
+  CHECK(bad[0].at("run_id") == "Hopper-QWR-LSE-7");
+  CHECK(bad[0].at("message") == "<b>diverged</b> at step 5, \"nan\"");
+}
+
+TEST_CASE("An empty ReportData writes a page that says there is nothing to report") {
+  const fs::path dir = TempDir("empty");
+  ReportData d;
+  d.sweep = "nothing";
+  const ReportSummary s = BuildReport(d, FastOptions(), dir.string());
+  CHECK_FALSE(s.has_results);
+  CHECK(s.message.find("no runs") != std::string::npos);
+  const std::string html = ReadAll(dir / "index.html");
+  CHECK(html.find("Nothing to report: no runs to report in sweep &#39;nothing&#39;") !=
+        std::string::npos);
+  CHECK(html.find("</html>") != std::string::npos);
+}
+
+TEST_CASE("A sweep with failed runs only lists them and says there are no results") {
+  ReportData d;
+  RunRecord r = Run("Hopper", "mujoco", "qwr", "QWR-LSE", 0, 1.0, 2.0);
+  r.status = "failed";
+  r.message = "out of memory";
+  d.runs = {r, r};
+  d.runs[1].run_id = "second";
+  d.runs[1].status = "diverged";
+  d.runs[1].message = "NaN loss at iteration 3";
+  const fs::path dir = TempDir("failed");
+  const ReportSummary s = BuildReport(d, FastOptions(), dir.string());
+  CHECK_FALSE(s.has_results);
+  const std::string md = ReadAll(dir / "report.md");
+  CHECK(md.find("No results: none of the 2 runs finished") != std::string::npos);
+  CHECK(md.find("out of memory") != std::string::npos);
+  CHECK(md.find("NaN loss at iteration 3") != std::string::npos);
+  CHECK(ReadCsv(dir / "runs_per_status.csv").size() == 2);
+}
+
+// runs a shell command, returns its exit status
+int Shell(const std::string& command) { return std::system(command.c_str()); }
+
+TEST_CASE("The HTML report renders in headless Chromium with every plot and no console error") {
+  const std::string chromium = "/usr/bin/chromium";
+  REQUIRE(fs::exists(chromium));  // installed by scripts/setup.sh
+  const fs::path dir = TempDir("chromium");
+  BuildReport(GoldenData(), FastOptions(), (dir / "report").string());
+  size_t plots = 0;
+  for (const auto& entry : fs::directory_iterator(dir / "report")) {
+    plots += entry.path().extension() == ".svg" ? 1 : 0;
+  }
+  // 2 envs × 2 axes + the chain × 2 axes + 1 profile + 1 agreement plot
+  CHECK(plots == 8);
+  const std::string url = "file://" + fs::absolute(dir / "report" / "index.html").string();
+  const std::string flags =
+      " --headless --no-sandbox --disable-gpu --disable-background-networking"
+      " --disable-component-update --disable-sync --no-first-run --enable-logging=stderr --v=0"
+      " --user-data-dir=" +
+      (dir / "profile").string();
+  const fs::path shot = dir / "screenshot.png";
+  const int shot_rc =
+      Shell(chromium + flags + " --screenshot=" + shot.string() + " --window-size=1200,3000 " +
+            url + " > " + (dir / "shot.out").string() + " 2> " + (dir / "shot.err").string());
+  CHECK(shot_rc == 0);
+  REQUIRE(fs::exists(shot));
+  CHECK(fs::file_size(shot) > 10000);
+  const int dom_rc = Shell(chromium + flags + " --dump-dom " + url + " > " +
+                           (dir / "dom.html").string() + " 2> " + (dir / "dom.err").string());
+  CHECK(dom_rc == 0);
+  const std::string dom = ReadAll(dir / "dom.html");
+  size_t svgs = 0;
+  for (size_t pos = dom.find("<svg class=\"plot\""); pos != std::string::npos;
+       pos = dom.find("<svg class=\"plot\"", pos + 1)) {
+    ++svgs;
+  }
+  CHECK(svgs == plots);
+  CHECK(dom.find("Final scores") != std::string::npos);
+  for (const std::string log : {"shot.err", "dom.err"}) {
+    const std::string err = ReadAll(dir / log);
+    INFO(err);
+    CHECK(err.find("Uncaught") == std::string::npos);
+    CHECK(err.find("ERROR:CONSOLE") == std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace qwr::reports

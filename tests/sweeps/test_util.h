@@ -1,0 +1,72 @@
+// Helpers shared by the sweeps tests: temporary folders, files, a fake resolver.
+#ifndef QWR_TESTS_SWEEPS_TEST_UTIL_H_
+#define QWR_TESTS_SWEEPS_TEST_UTIL_H_
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "core/hash.h"
+#include "sweeps/plan.h"
+
+namespace qwr::sweeps::testing {
+
+// A fresh folder removed at the end of the test.
+class TempDir {
+ public:
+  explicit TempDir(const std::string& tag) {
+    static int counter = 0;
+    path_ =
+        std::filesystem::temp_directory_path() /
+        ("qwr_sweeps_" + tag + "_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
+    std::filesystem::remove_all(path_);
+    std::filesystem::create_directories(path_);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  std::string operator/(const std::string& name) const { return (path_ / name).string(); }
+  std::string str() const { return path_.string(); }
+
+ private:
+  std::filesystem::path path_;
+};
+
+inline std::string Slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream out;
+  out << in.rdbuf();
+  return out.str();
+}
+
+inline void Spit(const std::string& path, const std::string& text) {
+  std::ofstream(path, std::ios::binary) << text;
+}
+
+inline std::vector<std::string> Lines(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) out.push_back(line);
+  return out;
+}
+
+// A resolver standing in for the algorithm registry: the settings text is the preset and the
+// overrides, one key=value line each; the run id is core::RunId of it.
+inline ResolvedCell FakeResolve(const std::string& algo, const std::string& preset,
+                                const core::Overrides& overrides, const std::string& env,
+                                uint64_t seed) {
+  std::string settings = "preset=" + preset + "\n";
+  for (const auto& [k, v] : overrides) settings += k + "=" + v + "\n";
+  return {settings, core::RunId(algo, settings, env, seed)};
+}
+
+}  // namespace qwr::sweeps::testing
+
+#endif  // QWR_TESTS_SWEEPS_TEST_UTIL_H_

@@ -1,0 +1,2 @@
+qwr_test(claims_tests SOURCES agent_conformance_test.cc
+         LIBS qwr_harness qwr_envs_all qwr_db)

@@ -1,0 +1,76 @@
+// The conformance test every agent passes: same seed ⇒ bit-identical training, different
+// seed ⇒ different parameters, save → load ⇒ identical continuation.
+#include <catch2/catch.hpp>
+
+#include "common.h"
+
+namespace qwr::testing {
+namespace {
+
+struct Case {
+  std::string algo, env;
+  core::Overrides overrides;
+};
+
+// small but complete configurations: continuous and discrete actions, image observations
+std::vector<Case> Cases() {
+  const core::Overrides qwr_small = {{"n_critic_steps", "20"}, {"n_actor_steps", "20"},
+                                     {"update_frequency", "7"}, {"steps_per_iteration", "150"},
+                                     {"hidden", "16,16"}};
+  const core::Overrides awr_small = {{"critic_steps", "20"}, {"actor_steps", "20"},
+                                     {"steps_per_iteration", "150"}, {"hidden", "16,16"}};
+  core::Overrides awr_learned = awr_small;
+  awr_learned.push_back({"learned_std", "true"});
+  core::Overrides awr_fourier = awr_small;
+  awr_fourier.push_back({"policy_arch", "fourier"});
+  awr_fourier.push_back({"fourier_features", "64"});
+  return {{"qwr", "PointMass", qwr_small},  {"qwr", "ChainGrid", qwr_small},
+          {"qwr", "Breakout", qwr_small},   {"awr", "PointMass", awr_learned},
+          {"awr", "ChainContinuous", awr_fourier}, {"random", "Hopper", {}}};
+}
+
+struct Outcome {
+  uint64_t hash;
+  std::vector<double> evals;
+};
+
+Outcome Train(const Case& c, uint64_t seed, int iterations) {
+  auto e = MakeExperiment(c.algo, c.env, c.overrides, seed, /*budget=*/1 << 20,
+                          /*eval_episodes=*/2);
+  Outcome out;
+  for (int i = 0; i < iterations; ++i) out.evals.push_back(e->RunIteration().eval.mean_return);
+  out.hash = e->agent().ParameterHash();
+  return out;
+}
+
+TEST_CASE("Every agent trains bit-identically from the same seed and differently from another") {
+  for (const Case& c : Cases()) {
+    INFO(c.algo << " on " << c.env);
+    const Outcome a = Train(c, 1, 2), b = Train(c, 1, 2), other = Train(c, 2, 2);
+    CHECK(a.hash == b.hash);
+    CHECK(a.evals == b.evals);
+    if (c.algo != "random") CHECK(a.hash != other.hash);
+  }
+}
+
+TEST_CASE("Every agent continues identically after save and load mid-run") {
+  for (const Case& c : Cases()) {
+    INFO(c.algo << " on " << c.env);
+    const Outcome straight = Train(c, 3, 3);
+    auto first = MakeExperiment(c.algo, c.env, c.overrides, 3, 1 << 20, 2);
+    first->RunIteration();
+    core::Writer w;
+    first->Save(w);
+    auto second = MakeExperiment(c.algo, c.env, c.overrides, 3, 1 << 20, 2);
+    core::Reader r(w.bytes(), "test");
+    second->Load(r);
+    CHECK(r.AtEnd());
+    std::vector<double> evals = {straight.evals[0]};
+    for (int i = 1; i < 3; ++i) evals.push_back(second->RunIteration().eval.mean_return);
+    CHECK(evals == straight.evals);
+    CHECK(second->agent().ParameterHash() == straight.hash);
+  }
+}
+
+}  // namespace
+}  // namespace qwr::testing

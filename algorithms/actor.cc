@@ -87,8 +87,7 @@ Optimizer Optimizer::Adam(nn::ParamList<float> params, double lr, double clip) {
 
 Optimizer Optimizer::Sgd(nn::ParamList<float> params, double lr, double momentum, double clip) {
   Optimizer o;
-  o.sgd_ = std::make_unique<nn::Sgd<float>>(std::move(params),
-                                            nn::SgdOptions{lr, momentum, clip});
+  o.sgd_ = std::make_unique<nn::Sgd<float>>(std::move(params), nn::SgdOptions{lr, momentum, clip});
   return o;
 }
 
@@ -187,7 +186,8 @@ void Actor::Act(const Eigen::Ref<const Matf>& obs_norm, ActMode mode, core::Rng&
 void Actor::SampleFromStored(const replay::ReplayBuffer& buffer, std::span<const int64_t> rows,
                              int n, bool enumerate, core::Rng& rng, Eigen::Ref<Matf> out,
                              Eigen::Ref<Matf> mu_probs) const {
-  std::vector<double> probs(discrete_ ? space_.n : 0);
+  std::vector<double>& probs = probs_;
+  probs.resize(discrete_ ? space_.n : 0);
   const double fixed_log_std = std::log(settings_.std);
   for (size_t i = 0; i < rows.size(); ++i) {
     const float* mu = buffer.dist(rows[i]);
@@ -247,8 +247,8 @@ double Actor::Step(const Eigen::Ref<const Matf>& obs_norm, const Eigen::Ref<cons
     for (Eigen::Index i = 0; i < batch; ++i) {
       for (Eigen::Index d = 0; d < rows; ++d) {
         const double m = out(d, i);
-        const double v = m > space_.high[d] ? m - space_.high[d]
-                                            : (m < space_.low[d] ? m - space_.low[d] : 0.0);
+        const double v =
+            m > space_.high[d] ? m - space_.high[d] : (m < space_.low[d] ? m - space_.low[d] : 0.0);
         loss += mean_penalty * 0.5 * v * v / double(batch);
         grad_out_(d, i) += static_cast<float>(mean_penalty * v / double(batch));
       }

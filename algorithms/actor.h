@@ -82,9 +82,8 @@ class Actor {
   // obs_norm) and n actions each; `mean_penalty`, if positive, adds AWR's action-bound
   // penalty on Gaussian means outside [-1, 1]·bound with that weight. Returns the loss -J
   // (plus penalty).
-  double Step(const Eigen::Ref<const Matf>& obs_norm, const Eigen::Ref<const Matf>& actions,
-              int n, const Eigen::Ref<const Matf>& coeffs, Optimizer& optimizer,
-              double mean_penalty = 0);
+  double Step(const Eigen::Ref<const Matf>& obs_norm, const Eigen::Ref<const Matf>& actions, int n,
+              const Eigen::Ref<const Matf>& coeffs, Optimizer& optimizer, double mean_penalty = 0);
 
   // diagnostics on buffer states: fraction where the mode equals the buffer action (discrete;
   // NaN for continuous), mean log-probability of the buffer actions, mean entropy
@@ -115,7 +114,7 @@ class Actor {
   // workspaces
   Matf features_, expanded_, grad_out_, dexp_, logp_;
   Eigen::VectorXf dlog_std_;
-  std::vector<double> probs_;
+  mutable std::vector<double> probs_;  // softmax scratch (sized once)
 };
 
 // Appends policy_entropy, buffer_action_logprob and, for discrete actions,

@@ -7,3 +7,13 @@ foreach(name env_step critic_step)
     target_link_libraries(${name}_benchmark PRIVATE benchmark::benchmark ${_qwr_bench_libs_${name}})
   endif()
 endforeach()
+
+# the libtorch peer (issue 8): its benchmarks join the critic_step_benchmark binary, registered
+# from their own translation unit (BM_CriticStep/libtorch/<Env>, ...)
+if(QWR_BENCH_LIBTORCH AND TARGET critic_step_benchmark)
+  # Debian's libtorch-dev installs TorchConfig.cmake under /usr/lib/<triplet>/cmake/Torch
+  find_package(Torch REQUIRED CONFIG)
+  message(STATUS "libtorch benchmark peer: Torch ${Torch_VERSION} from ${Torch_DIR}")
+  target_sources(critic_step_benchmark PRIVATE peers/libtorch_critic_step.cc)
+  target_link_libraries(critic_step_benchmark PRIVATE ${TORCH_LIBRARIES})
+endif()

@@ -12,6 +12,11 @@ target_compile_options(qwr_flags INTERFACE ${_qwr_isa} -fno-fast-math -Wall -Wex
 # GCC 12 reports false -Wrestrict positives inside std::string at -O3 (GCC bug 105329)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   target_compile_options(qwr_flags INTERFACE -Wno-restrict)
+  # with -march=native (AVX-512) GCC 12 reports false -Wmaybe-uninitialized inside its own
+  # intrinsics headers, inlined through Eigen
+  if(QWR_NATIVE)
+    target_compile_options(qwr_flags INTERFACE -Wno-maybe-uninitialized)
+  endif()
 endif()
 if(QWR_WERROR)
   target_compile_options(qwr_flags INTERFACE -Werror)

@@ -217,19 +217,24 @@ int TrainRun(const RunOptions& options) {
   HeartbeatThread heartbeat(options.db_path, r.run_id, host, pid,
                             /*period_seconds=*/std::max(1.0, options.stale_lease_seconds / 6));
 
+  // resume state first: a refused checkpoint marks the run failed and changes nothing else
+  const algorithms::AlgoConfig config{r.algo, r.preset, r.env, r.suite, r.settings, 0};
+  std::unique_ptr<Experiment> experiment;
+  const std::string checkpoint = CheckpointPath(options, r.run_id);
+  double wall0 = 0, cpu0 = 0;
+  try {
+    experiment = BuildExperiment(config, r.seed, r.budget_steps, options.eval_episodes);
+    if (std::filesystem::exists(checkpoint)) {
+      ReadCheckpoint(checkpoint, r.run_id, *experiment, wall0, cpu0);
+    }
+  } catch (const std::exception& e) {
+    store.SetStatus(r.run_id, db::RunStatus::kFailed, std::string("cannot resume: ") + e.what());
+    throw;
+  }
   if (r.budget_steps != stored.budget_steps) store.SetBudget(r.run_id, r.budget_steps);
   store.SetProvenance(r.run_id, ProvenanceText());
   store.SetStatus(r.run_id, db::RunStatus::kRunning,
                   lease.took_over ? "took over the lease of " + lease.holder : "");
-
-  const algorithms::AlgoConfig config{r.algo, r.preset, r.env, r.suite, r.settings, 0};
-  std::unique_ptr<Experiment> experiment =
-      BuildExperiment(config, r.seed, r.budget_steps, options.eval_episodes);
-  const std::string checkpoint = CheckpointPath(options, r.run_id);
-  double wall0 = 0, cpu0 = 0;
-  if (std::filesystem::exists(checkpoint)) {
-    ReadCheckpoint(checkpoint, r.run_id, *experiment, wall0, cpu0);
-  }
   // rows recorded after the checkpoint (a kill between record and checkpoint) are redone
   store.DeleteAfterIteration(r.run_id, experiment->iteration());
   experiment->set_budget(r.budget_steps);

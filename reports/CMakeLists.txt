@@ -1,7 +1,8 @@
-# qwr_reports: statistics, curve resampling, SVG plots, reference values and the report builder.
-# Independent of the database: it consumes a plain ReportData (report_data.h).
-add_library(qwr_reports statistics.cc reference.cc svg.cc builder.cc)
+# qwr_reports: statistics, curve resampling, SVG plots, reference values, the report builder and
+# the database loader. The builder consumes a plain ReportData (report_data.h); only load.cc reads
+# the database (read-only).
+add_library(qwr_reports statistics.cc reference.cc svg.cc builder.cc load.cc)
 target_include_directories(qwr_reports PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(qwr_reports PUBLIC qwr_core fmt::fmt)
+target_link_libraries(qwr_reports PUBLIC qwr_core qwr_db fmt::fmt)
 target_compile_definitions(qwr_reports PRIVATE
   QWR_REPORTS_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")

@@ -6,8 +6,10 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <map>
 #include <optional>
 #include <set>
+#include <utility>
 
 #include "core/error.h"
 #include "core/provenance.h"
@@ -57,6 +59,8 @@ struct Table {
   // extra CSV-only columns (e.g. CI bounds) appended after the shown ones
   std::vector<std::string> csv_extra_columns;
   std::vector<std::vector<std::string>> csv_extra;
+  // indices of rows written to the CSV only (long tables are thinned on the page)
+  std::set<size_t> csv_only;
 };
 
 std::string CsvField(const std::string& s) {
@@ -125,7 +129,9 @@ class Document {
     md_ += "\n|";
     for (size_t i = 0; i < t.columns.size(); ++i) md_ += " --- |";
     md_ += "\n";
-    for (const auto& row : t.rows) {
+    for (size_t r = 0; r < t.rows.size(); ++r) {
+      if (t.csv_only.count(r)) continue;
+      const std::vector<Cell>& row = t.rows[r];
       html_ += "<tr>";
       md_ += "|";
       for (const auto& cell : row) {
@@ -775,178 +781,286 @@ class Builder {
     doc_.AddTable(t);
   }
 
+  // a label's final returns against the behaviour policy's on one chain
+  enum class Versus { kNone, kAbove, kBelow, kUnresolved };
+
+  // what one chain showed, for the contrast between the chains
+  struct ChainOutcome {
+    std::string env;
+    bool control = false;
+    bool compared = false;    // some memorizing AWR label was compared with the behaviour
+    bool awr_above = false;   // and one of them is above it
+    bool awr_clones = false;  // every memorizing AWR label's agreement reached the threshold
+    bool agreement = false;   // some memorizing AWR label recorded its agreement
+  };
+
+  // a group of runs of one label on one chain
+  struct ChainGroup {
+    std::string label;
+    std::string algo;
+    std::vector<double> scores;
+  };
+
+  bool IsControl(const std::string& env) const {
+    const auto& c = options_.degenerate_control_envs;
+    return std::find(c.begin(), c.end(), env) != c.end();
+  }
+
+  // an awr label whose policy Theorem 1 binds (it can memorize)
+  bool IsMemorizing(const std::string& label, const std::string& algo) const {
+    const auto& s = options_.degenerate_smooth_labels;
+    return Lower(algo) == "awr" && std::find(s.begin(), s.end(), label) == s.end();
+  }
+
   void DegenerateSection() {
     const Runs chain = Filter(done_, [&](const RunRecord& r) {
       return Lower(r.suite) == "toy" && r.env.rfind(options_.degenerate_env_prefix, 0) == 0;
     });
     if (chain.empty()) return;
+    const std::vector<std::string> envs = Ordered(chain, [](const RunRecord& r) { return r.env; });
+    std::vector<std::string> control_envs, premise_envs;
+    for (const std::string& env : envs)
+      (IsControl(env) ? control_envs : premise_envs).push_back(env);
     doc_.Heading(2, "State determines action (Theorem 1)", "degenerate");
     doc_.Paragraph(
         "Theorem 1 of the QWR paper: when every state in the replay buffer occurs with a single "
         "action (the state determines the action), AWR's advantage-weighted regression has the "
-        "buffer action as its only target in each state, whatever the weights, so AWR converges "
-        "to the behaviour policy: its agreement with buffer actions and the log-probability of "
-        "buffer actions rise, and its return cannot exceed the behaviour policy's. QWR samples "
-        "actions from the stored policy and weights them by a learned Q-function, so it is not "
-        "bound to the buffer actions and can improve.");
-    for (const std::string& env : Ordered(chain, [](const RunRecord& r) { return r.env; })) {
-      ChainEnv(env, Filter(chain, [&](const RunRecord& r) { return r.env == env; }));
+        "buffer action as its only target in each state, whatever the weights, so a policy that "
+        "can fit each state separately (a memorizing policy, e.g. high-bandwidth Fourier "
+        "features) converges to the behaviour policy: its agreement with buffer actions and the "
+        "log-probability of buffer actions rise, and its return cannot exceed the behaviour "
+        "policy's. A smooth policy shares its parameters across nearby states and is not bound "
+        "by the theorem. QWR samples actions from the stored policy and weights them by a "
+        "learned Q-function, so it is not bound to the buffer actions and can improve.");
+    std::vector<std::string> setup;
+    if (!premise_envs.empty()) {
+      setup.push_back("On " + core::Join(premise_envs) +
+                      " the start state is continuous, so states never repeat and the premise "
+                      "holds: the memorizing AWR is predicted to stay at the behaviour policy.");
     }
+    if (!control_envs.empty()) {
+      setup.push_back("On " + core::Join(control_envs) +
+                      " (the control) states repeat on a grid and are seen with both actions, "
+                      "so the premise does not hold and AWR may improve.");
+    }
+    setup.push_back(fmt::format(
+        "Roles: awr labels other than {} are taken to memorize; the behaviour policy is the label "
+        "{}.",
+        options_.degenerate_smooth_labels.empty() ? std::string("(none)")
+                                                  : core::Join(options_.degenerate_smooth_labels),
+        options_.behaviour_label));
+    doc_.Paragraph(core::Join(setup, " "));
+    std::vector<ChainOutcome> outcomes;
+    for (const std::string& env : envs) {
+      outcomes.push_back(
+          ChainEnv(env, Filter(chain, [&](const RunRecord& r) { return r.env == env; })));
+    }
+    Contrast(outcomes);
   }
 
-  void ChainEnv(const std::string& env, const Runs& runs) {
-    doc_.Heading(3, env);
+  ChainOutcome ChainEnv(const std::string& env, const Runs& runs) {
+    ChainOutcome outcome;
+    outcome.env = env;
+    outcome.control = IsControl(env);
+    doc_.Heading(3,
+                 env + (outcome.control ? " (control: states repeat)" : " (states never repeat)"));
     const Runs awr = Filter(runs, [](const RunRecord& r) { return Lower(r.algo) == "awr"; });
-    // per-iteration means of the two statistics over AWR runs
-    std::set<int> iterations;
-    for (const RunRecord* r : awr) {
-      for (const IterationStat& s : r->iteration_stats) {
-        if (s.key == "buffer_action_agreement" || s.key == "buffer_action_logprob") {
-          iterations.insert(s.iteration);
-        }
-      }
-    }
+    const std::vector<std::string> awr_labels = Ordered(awr, LabelOf);
+
+    // per-iteration means of the two statistics, per AWR label
     Table it;
     it.id = "degenerate_iterations";
-    it.title = env + ": AWR per iteration (mean over runs)";
-    it.columns = {"env", "iteration", "runs", "buffer_action_agreement", "buffer_action_logprob"};
-    const std::vector<int> iters(iterations.begin(), iterations.end());
-    std::vector<double> grid(iters.begin(), iters.end());
-    std::map<std::string, std::vector<std::vector<double>>> per_key;
-    for (const std::string key : {"buffer_action_agreement", "buffer_action_logprob"}) {
-      for (const RunRecord* r : awr) {
-        std::vector<double> v(iters.size(), kNaN);
-        for (const IterationStat& s : r->iteration_stats) {
-          if (s.key != key) continue;
-          const auto pos =
-              std::lower_bound(iters.begin(), iters.end(), s.iteration) - iters.begin();
-          v[static_cast<size_t>(pos)] = s.value;
-        }
-        per_key[key].push_back(std::move(v));
-      }
-    }
+    it.title = env +
+               ": AWR per iteration (mean over runs; long runs thinned here, every "
+               "iteration in degenerate_iterations.csv)";
+    it.columns = {
+        "env", "label", "iteration", "runs", "buffer_action_agreement", "buffer_action_logprob"};
     PlotSpec agreement;
     agreement.title = env + ": AWR agreement with buffer actions";
     agreement.x_label = "iteration";
     agreement.y_label = "buffer_action_agreement";
-    double last_agreement = kNaN;
-    int last_iteration = 0;
-    if (!iters.empty()) {
-      core::Rng rng = Stream("degenerate/" + env);
+    agreement.y_min = 0.0;
+    agreement.y_max = 1.0;
+    std::map<std::string, std::pair<int, double>> last_agreement;  // label → (iteration, mean)
+    for (const std::string& label : awr_labels) {
+      const Runs g = Filter(awr, [&](const RunRecord& r) { return LabelOf(r) == label; });
+      std::set<int> iterations;
+      for (const RunRecord* r : g) {
+        for (const IterationStat& s : r->iteration_stats) {
+          if (s.key == "buffer_action_agreement" || s.key == "buffer_action_logprob") {
+            iterations.insert(s.iteration);
+          }
+        }
+      }
+      if (iterations.empty()) continue;
+      const std::vector<int> iters(iterations.begin(), iterations.end());
+      std::map<std::string, std::vector<std::vector<double>>> per_key;
+      for (const std::string key : {"buffer_action_agreement", "buffer_action_logprob"}) {
+        for (const RunRecord* r : g) {
+          std::vector<double> v(iters.size(), kNaN);
+          for (const IterationStat& s : r->iteration_stats) {
+            if (s.key != key) continue;
+            const auto pos =
+                std::lower_bound(iters.begin(), iters.end(), s.iteration) - iters.begin();
+            v[static_cast<size_t>(pos)] = s.value;
+          }
+          per_key[key].push_back(std::move(v));
+        }
+      }
+      core::Rng rng = Stream("degenerate/" + env + "/" + label + "/iterations");
       const CurveBand a = BootstrapMeanCurve(per_key["buffer_action_agreement"],
                                              options_.comparison_reps, rng, options_.confidence);
       const CurveBand l = BootstrapMeanCurve(per_key["buffer_action_logprob"],
                                              options_.comparison_reps, rng, options_.confidence);
+      // the page shows about kPageIterations evenly spaced iterations and the last one
+      constexpr size_t kPageIterations = 8;
+      const size_t stride = (iters.size() + kPageIterations - 1) / kPageIterations;
       for (size_t i = 0; i < iters.size(); ++i) {
-        it.rows.push_back({Txt(env), Int(iters[i]), Int(std::max(a.n[i], l.n[i])), Num(a.mean[i]),
-                           Num(l.mean[i])});
-        if (!std::isnan(a.mean[i])) {
-          last_agreement = a.mean[i];
-          last_iteration = iters[i];
-        }
+        if (i % stride != 0 && i + 1 != iters.size()) it.csv_only.insert(it.rows.size());
+        it.rows.push_back({Txt(env), Txt(label), Int(iters[i]), Int(std::max(a.n[i], l.n[i])),
+                           Num(a.mean[i]), Num(l.mean[i])});
+        if (!std::isnan(a.mean[i])) last_agreement[label] = {iters[i], a.mean[i]};
       }
-      agreement.series.push_back({"AWR", grid, a.mean, a.lo, a.hi});
-      agreement.caption = fmt::format(
-          "Mean over {} AWR runs of the fraction of buffer states where AWR's deterministic action "
-          "matches the buffer action; band: {} bootstrap CI over runs.",
-          awr.size(), Ci(options_.confidence));
+      if (last_agreement.count(label)) {
+        agreement.series.push_back(
+            {label, std::vector<double>(iters.begin(), iters.end()), a.mean, a.lo, a.hi});
+      }
     }
     doc_.AddTable(it);
-    if (!iters.empty()) doc_.AddPlot(LinePlotSvg(agreement), "degenerate_" + env, agreement.title);
+    if (!agreement.series.empty()) {
+      agreement.caption = fmt::format(
+          "Mean over runs of the fraction of buffer states where the deterministic action "
+          "matches the buffer action, per AWR label; band: {} bootstrap CI over runs.",
+          Ci(options_.confidence));
+      doc_.AddPlot(LinePlotSvg(agreement), "degenerate_" + env, agreement.title);
+    }
 
-    // returns of AWR, QWR and the behaviour policy
+    // final returns of every AWR and QWR label and the behaviour policy
     Table ret;
     ret.id = "degenerate_returns";
     ret.title = env + ": final returns";
-    ret.columns = {"env", "label",      "algo",
-                   "n",   "mean ± std", "mean " + Ci(options_.confidence) + " CI"};
-    struct Group {
-      std::string label;
-      std::vector<double> scores;
-    };
-    std::vector<Group> awr_groups, qwr_groups;
-    std::optional<Group> behaviour;
+    ret.columns = {"env",
+                   "label",
+                   "algo",
+                   "role",
+                   "n",
+                   "mean ± std",
+                   "mean " + Ci(options_.confidence) + " CI"};
+    std::vector<ChainGroup> groups;
+    std::optional<ChainGroup> behaviour;
     for (const std::string& label : Ordered(runs, LabelOf)) {
       const Runs g = Filter(runs, [&](const RunRecord& r) { return LabelOf(r) == label; });
       const std::string algo = Lower(g.front()->algo);
       const bool is_behaviour = IsBehaviour(label);
       if (!is_behaviour && algo != "awr" && algo != "qwr") continue;
-      Group grp{label, Scores(g, {})};
+      ChainGroup grp{label, algo, Scores(g, {})};
       if (grp.scores.empty()) continue;
+      const std::string role = is_behaviour                ? "behaviour"
+                               : IsMemorizing(label, algo) ? "memorizing AWR"
+                               : algo == "awr"             ? "smooth AWR"
+                                                           : "QWR";
       core::Rng rng = Stream("degenerate/" + env + "/" + label);
       const Estimate ci = StratifiedBootstrap(
           {grp.scores}, [](const TaskScores& x) { return Mean(x[0]); }, options_.comparison_reps,
           rng, options_.confidence);
-      ret.rows.push_back({Txt(env), Txt(label), Txt(g.front()->algo),
+      ret.rows.push_back({Txt(env), Txt(label), Txt(g.front()->algo), Txt(role),
                           Int(static_cast<int64_t>(grp.scores.size())),
                           PlusMinus(Mean(grp.scores), StdDev(grp.scores)),
                           Cell{fmt::format("[{}, {}]", FormatNumber(ci.lo), FormatNumber(ci.hi)),
                                fmt::format("{:.10g}", ci.point)}});
       if (is_behaviour) {
         behaviour = grp;
-      } else if (algo == "awr") {
-        awr_groups.push_back(grp);
       } else {
-        qwr_groups.push_back(grp);
+        groups.push_back(grp);
       }
     }
     doc_.AddTable(ret);
-    doc_.Paragraph(Explain(env, last_agreement, last_iteration, awr.size(), awr_groups, qwr_groups,
-                           behaviour ? &behaviour->scores : nullptr,
-                           behaviour ? behaviour->label : options_.behaviour_label));
+    doc_.Paragraph(
+        Explain(outcome, last_agreement, groups, behaviour ? &behaviour->scores : nullptr));
+    return outcome;
   }
 
-  // the generated explanation, from the numbers
-  template <typename G>
-  std::string Explain(const std::string& env, double agreement, int iteration, size_t awr_runs,
-                      const std::vector<G>& awr, const std::vector<G>& qwr,
-                      const std::vector<double>* behaviour, const std::string& behaviour_label) {
+  // the generated explanation of one chain, from the numbers; fills `outcome`
+  std::string Explain(ChainOutcome& outcome,
+                      const std::map<std::string, std::pair<int, double>>& last_agreement,
+                      const std::vector<ChainGroup>& groups, const std::vector<double>* behaviour) {
     constexpr double kCloneThreshold = 0.9;
+    const std::string& env = outcome.env;
+    const std::string& behaviour_label = options_.behaviour_label;
     std::vector<std::string> parts;
     bool consistent = true, decided = false;
-    if (std::isnan(agreement)) {
-      parts.push_back("No AWR run recorded buffer_action_agreement, so cloning cannot be checked.");
-    } else {
-      decided = true;
-      const bool clones = agreement >= kCloneThreshold;
-      consistent = consistent && clones;
-      parts.push_back(fmt::format(
-          "At iteration {} AWR's actions agree with the buffer actions in {} of states (mean over "
-          "{} runs): {}.",
-          iteration, FormatNumber(agreement), awr_runs,
-          clones ? fmt::format("at least {}, AWR clones the buffer as predicted",
-                               FormatNumber(kCloneThreshold))
-                 : fmt::format("below {}, AWR does not clone the buffer as predicted",
-                               FormatNumber(kCloneThreshold))));
+    outcome.awr_clones = true;
+    for (const ChainGroup& g : groups) {
+      if (!IsMemorizing(g.label, g.algo)) continue;
+      const auto found = last_agreement.find(g.label);
+      if (found == last_agreement.end()) {
+        parts.push_back(g.label +
+                        " recorded no buffer_action_agreement, so cloning cannot be checked.");
+        continue;
+      }
+      const auto [iteration, value] = found->second;
+      const bool clones = value >= kCloneThreshold;
+      outcome.agreement = true;
+      outcome.awr_clones = outcome.awr_clones && clones;
+      std::string verdict;
+      if (outcome.control) {
+        verdict = clones ? "it clones the buffer even though states repeat here"
+                         : "states repeat here with both actions, so cloning is not forced";
+      } else {
+        decided = true;
+        consistent = consistent && clones;
+        verdict = clones ? fmt::format("at least {}, {} clones the buffer as predicted",
+                                       FormatNumber(kCloneThreshold), g.label)
+                         : fmt::format("below {}, {} does not clone the buffer as predicted",
+                                       FormatNumber(kCloneThreshold), g.label);
+      }
+      parts.push_back(
+          fmt::format("At iteration {} {}'s actions agree with the buffer actions in {} of "
+                      "states (mean over runs): {}.",
+                      iteration, g.label, FormatNumber(value), verdict));
     }
+    if (!outcome.agreement) outcome.awr_clones = false;
     if (behaviour == nullptr) {
       parts.push_back("There are no " + behaviour_label +
                       " runs, so returns cannot be compared with the behaviour policy.");
     }
-    auto compare = [&](const G& g, bool is_awr) {
-      if (behaviour == nullptr) return;
+    for (const ChainGroup& g : groups) {
+      if (behaviour == nullptr) break;
       core::Rng rng = Stream("degenerate/" + env + "/" + g.label + "/vs-behaviour");
       const Estimate d = BootstrapMeanDifference(g.scores, *behaviour, options_.comparison_reps,
                                                  rng, options_.confidence);
       const bool above = d.lo > 0.0, below = d.hi < 0.0;
+      const bool memorizing = IsMemorizing(g.label, g.algo);
       std::string verdict;
-      if (is_awr) {
+      if (memorizing && !outcome.control) {
         decided = true;
         consistent = consistent && !above;
-        verdict = above ? "AWR is above the behaviour policy, which contradicts the prediction"
-                        : "AWR does not exceed the behaviour policy, as predicted";
+        verdict = above
+                      ? g.label + " is above the behaviour policy, which contradicts the prediction"
+                      : g.label + " does not exceed the behaviour policy, as predicted";
       } else {
-        verdict = above ? "QWR improves on the behaviour policy"
-                        : (below ? "QWR is below the behaviour policy"
-                                 : "QWR's improvement over the behaviour policy is not resolved");
+        const std::string who =
+            g.label + (memorizing ? ""
+                                  : (g.algo == "awr" ? " (smooth, not bound by Theorem 1)"
+                                                     : " (not bound by Theorem 1)"));
+        verdict = above
+                      ? who + " improves on the behaviour policy"
+                      : (below ? who + " is below the behaviour policy"
+                               : who + "'s improvement over the behaviour policy is not resolved");
+      }
+      if (memorizing) {
+        outcome.compared = true;
+        outcome.awr_above = outcome.awr_above || above;
       }
       parts.push_back(fmt::format("{} − {}: {} ({} CI [{}, {}]): {}.", g.label, behaviour_label,
                                   FormatNumber(d.point), Ci(options_.confidence),
                                   FormatNumber(d.lo), FormatNumber(d.hi), verdict));
-    };
-    for (const G& g : awr) compare(g, true);
-    for (const G& g : qwr) compare(g, false);
-    if (decided) {
+    }
+    if (outcome.control) {
+      parts.push_back(env +
+                      " is the control: Theorem 1 makes no prediction here; see the contrast "
+                      "below.");
+    } else if (decided) {
       parts.push_back(consistent
                           ? "The data is consistent with Theorem 1 on " + env + "."
                           : "The data does not show what Theorem 1 predicts on " + env + ".");
@@ -954,6 +1068,43 @@ class Builder {
       parts.push_back("The data is insufficient to check Theorem 1 on " + env + ".");
     }
     return core::Join(parts, " ");
+  }
+
+  // the chains side by side: the memorizing AWR should improve only where states repeat
+  void Contrast(const std::vector<ChainOutcome>& outcomes) {
+    std::vector<std::string> premise_above, premise_flat, control_above, control_flat;
+    for (const ChainOutcome& o : outcomes) {
+      if (!o.compared) continue;
+      auto& list = o.control ? (o.awr_above ? control_above : control_flat)
+                             : (o.awr_above ? premise_above : premise_flat);
+      list.push_back(o.env);
+    }
+    const bool have_premise = !premise_above.empty() || !premise_flat.empty();
+    const bool have_control = !control_above.empty() || !control_flat.empty();
+    std::string text;
+    if (!have_premise || !have_control) {
+      text =
+          "Contrast: needs the memorizing AWR and the behaviour policy on both a chain where "
+          "states never repeat and the control; " +
+          std::string(have_premise ? "the control is missing."
+                                   : "the continuous chain is "
+                                     "missing.");
+    } else if (!premise_above.empty()) {
+      text =
+          "Contrast: the memorizing AWR improves on the behaviour policy where states never "
+          "repeat (" +
+          core::Join(premise_above) + "), against Theorem 1.";
+    } else if (!control_above.empty()) {
+      text = "Contrast: the memorizing AWR improves on the behaviour policy where states repeat (" +
+             core::Join(control_above) + ") but not where they never repeat (" +
+             core::Join(premise_flat) + "): the contrast Theorem 1 predicts.";
+    } else {
+      text = "Contrast: the memorizing AWR improves on the behaviour policy on neither chain (" +
+             core::Join(premise_flat) + "; control " + core::Join(control_flat) +
+             "), so its flat return where states never repeat is not specific to that premise "
+             "(the budget may be too short for AWR to improve at all).";
+    }
+    doc_.Paragraph(text);
   }
 
   void Provenance() {

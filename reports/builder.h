@@ -14,6 +14,11 @@
 //     the mean score of the project's own runs labelled `random_label` on that env; reference is
 //     the best 100K value of the paper's Table 1 for MuJoCo and the best label mean in the report
 //     otherwise. Envs without a random score are left out of the aggregates, with a note.
+//   - State determines action (Theorem 1): toy envs named degenerate_env_prefix*; the envs in
+//     degenerate_control_envs (ChainGrid: states repeat) are the control, where no verdict is
+//     given; elsewhere (ChainContinuous: states never repeat) the memorizing AWR labels (awr
+//     labels not in degenerate_smooth_labels) are checked for cloning (agreement >= 0.9) and for
+//     not exceeding behaviour_label; a closing paragraph contrasts the two kinds of chain.
 //   - Degenerate input: an empty ReportData, or one without any "done" run, still writes a
 //     complete page that says so (with the run list); ReportSummary::has_results is false then,
 //     so the CLI can warn. Only I/O failures throw (core::RuntimeError).
@@ -45,6 +50,11 @@ struct ReportOptions {
   std::string random_label = "Random";
   std::string behaviour_label = "Behaviour";
   std::string degenerate_env_prefix = "Chain";  // toy envs of the state-determines-action section
+  // chain envs where states repeat: the control, where Theorem 1's premise does not hold
+  std::vector<std::string> degenerate_control_envs = {"ChainGrid"};
+  // awr labels with a smooth policy (not bound by Theorem 1); every other awr label is taken to
+  // memorize, the policy the theorem is about
+  std::vector<std::string> degenerate_smooth_labels = {"AWR-smooth"};
 };
 
 // What was written.

@@ -44,7 +44,8 @@ void DiagGaussian<T>::Sample(const ConstRef<T>& mean, const Vec<T>& log_std, cor
 template <typename T>
 void DiagGaussian<T>::LogProb(const ConstRef<T>& mean, const Vec<T>& log_std,
                               const ConstRef<T>& actions, Eigen::Ref<Mat<T>> out) {
-  const Vec<T> inv_var = (T(-2) * log_std.array()).exp().matrix();
+  // a lazy expression: no temporary vector, so no allocation per call
+  const auto inv_var = (T(-2) * log_std.array()).exp().matrix();
   const T constant = -log_std.sum() - T(0.5 * kLog2Pi * mean.rows());
   for (Eigen::Index b = 0; b < mean.cols(); ++b) {
     const T quad = ((actions.col(b) - mean.col(b)).array().square() * inv_var.array()).sum();
@@ -56,7 +57,8 @@ template <typename T>
 void DiagGaussian<T>::LogProbGrad(const ConstRef<T>& mean, const Vec<T>& log_std,
                                   const ConstRef<T>& actions, const ConstRef<T>& weights,
                                   Eigen::Ref<Mat<T>> dmean, Eigen::Ref<Vec<T>> dlog_std) {
-  const Vec<T> inv_var = (T(-2) * log_std.array()).exp().matrix();
+  // a lazy expression: no temporary vector, so no allocation per call
+  const auto inv_var = (T(-2) * log_std.array()).exp().matrix();
   dlog_std.setZero();
   for (Eigen::Index b = 0; b < mean.cols(); ++b) {
     const T w = weights(0, b);

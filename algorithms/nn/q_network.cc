@@ -198,7 +198,14 @@ ParamList<T> QNetwork<T>::Params() {
 
 template <typename T>
 void QNetwork<T>::CopyParamsFrom(QNetwork& other) {
-  CopyParamValues(other.Params(), Params());
+  // the cached views: a target sync allocates nothing
+  for (QNetwork* net : {this, &other}) {
+    if (net->params_owner_ != net) {
+      net->params_ = net->Params();
+      net->params_owner_ = net;
+    }
+  }
+  CopyParamValues(other.params_, params_);
 }
 
 template <typename T>

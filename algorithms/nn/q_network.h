@@ -89,6 +89,10 @@ class QNetwork {
   Mat<T> z_;                  // H × B·n: ReLU(Dense_H(h))
   Mat<T> q_;                  // 1 × B·n
   Mat<T> dz_, dh_, de_, dx_;  // gradients
+  // cached views for CopyParamsFrom, built on first use; a copy of the network rebuilds them
+  // because their owner is another object
+  ParamList<T> params_;
+  const QNetwork* params_owner_ = nullptr;
 };
 
 }  // namespace qwr::nn

@@ -36,10 +36,12 @@ QwrAgent::QwrAgent(const QwrSettings& settings, const core::Spaces& spaces, uint
       normalizer_(spaces.obs_size(), settings.normalizer_samples),
       actor_(PolicyOf(settings), spaces, init_rng_),
       critic_(MakeQSpec(settings, spaces)),
-      target_(MakeQSpec(settings, spaces)) {
+      target_(MakeQSpec(settings, spaces)),
+      critic_eval_(MakeQSpec(settings, spaces)) {
   nn::ConfigureEigenForReproducibility();
   critic_.Init(init_rng_);
   target_.CopyParamsFrom(critic_);
+  critic_eval_.CopyParamsFrom(critic_);
   actor_opt_ = Optimizer::Adam(actor_.Params(), s_.actor_lr, s_.grad_clip);
   critic_opt_ = Optimizer::Adam(critic_.Params(), s_.critic_lr, s_.grad_clip);
 
@@ -111,8 +113,7 @@ void QwrAgent::ComputeTargets(const replay::ReplayBuffer& buffer) {
       terminated_[k] = buffer.terminated(starts_[i] + k);
     }
     targets_[i] = replay::TdLambdaTarget<float>(lengths_[i], rewards_.data(), terminated_.get(),
-                                                &v_next_[i * t],
-                                                static_cast<float>(s_.gamma),
+                                                &v_next_[i * t], static_cast<float>(s_.gamma),
                                                 static_cast<float>(s_.td_lambda));
   }
 }
@@ -135,47 +136,58 @@ double QwrAgent::UpdateCritic(const replay::ReplayBuffer& buffer) {
   return loss / b;
 }
 
-double QwrAgent::ActorStep(const replay::ReplayBuffer& buffer) {
-  const int b = s_.batch_size, n = s_.n_samples;
-  for (int i = 0; i < b; ++i) actor_rows_[i] = buffer.SampleStart(rng_, 1);
-  normalizer_.Batch(buffer, actor_rows_, actor_obs_);
-  // actions from the stored μ, scored by the learned Q (not the buffer action, not π)
-  actor_.SampleFromStored(buffer, actor_rows_, n, enumerate_, rng_, actor_actions_, actor_mu_);
-  q_ = critic_.Evaluate(actor_obs_, actor_actions_, n);
+WeightStats ActorCoefficients(const Eigen::Ref<const Matf>& q, const Eigen::Ref<const Matf>& mu,
+                              int n, const QwrSettings& s, Eigen::Ref<Matf> coeffs) {
+  const Eigen::Index b = q.cols() / n;
   // advantages in reward units against V̂ = the μ-weighted mean of Q over the samples
   double sum = 0, sq = 0;
-  for (int i = 0; i < b; ++i) {
+  for (Eigen::Index i = 0; i < b; ++i) {
     double v = 0;
-    for (int j = 0; j < n; ++j) v += actor_mu_(0, i * n + j) * q_(0, i * n + j) * scale_;
+    for (int j = 0; j < n; ++j) v += double(mu(0, i * n + j)) * q(0, i * n + j);
     for (int j = 0; j < n; ++j) {
-      const double adv = q_(0, i * n + j) * scale_ - v;
-      coeffs_(0, i * n + j) = static_cast<float>(adv);
+      const double adv = q(0, i * n + j) - v;
+      coeffs(0, i * n + j) = static_cast<float>(adv);
       sum += adv;
       sq += adv * adv;
     }
   }
   const double count = double(b) * n;
   const double mean = sum / count;
-  const double std = std::sqrt(std::max(0.0, sq / count - mean * mean));
-  adv_std_ += std;
-  double w_sum = 0, w_top = 0, clipped = 0;
-  for (int c = 0; c < b * n; ++c) {
-    double adv = coeffs_(0, c);
+  WeightStats stats;
+  stats.advantage_std = std::sqrt(std::max(0.0, sq / count - mean * mean));
+  double w_sum = 0, clipped = 0;
+  for (Eigen::Index c = 0; c < b * n; ++c) {
+    double adv = coeffs(0, c);
     // trax normalizes advantages over the batch before the exponent
-    if (s_.normalize_advantages) adv = (adv - mean) / (std + 1e-5);
-    double w = std::exp(adv / s_.beta);
-    if (w > s_.w_max) {
-      w = s_.w_max;
+    if (s.normalize_advantages) adv = (adv - mean) / (stats.advantage_std + 1e-5);
+    double w = std::exp(adv / s.beta);
+    if (w > s.w_max) {
+      w = s.w_max;
       clipped += 1;
     }
     w_sum += w;
-    w_top = std::max(w_top, w);
+    stats.weight_max = std::max(stats.weight_max, w);
     // E_{a~μ}: 1/n per sample, μ(a) per enumerated action
-    coeffs_(0, c) = static_cast<float>(w * actor_mu_(0, c));
+    coeffs(0, c) = static_cast<float>(w * mu(0, c));
   }
-  w_mean_ += w_sum / count;
-  w_max_ = std::max(w_max_, w_top);
-  clipped_ += clipped / count;
+  stats.weight_mean = w_sum / count;
+  stats.clipped_fraction = clipped / count;
+  return stats;
+}
+
+double QwrAgent::ActorStep(const replay::ReplayBuffer& buffer) {
+  const int b = s_.batch_size, n = s_.n_samples;
+  for (int i = 0; i < b; ++i) actor_rows_[i] = buffer.SampleStart(rng_, 1);
+  normalizer_.Batch(buffer, actor_rows_, actor_obs_);
+  // actions from the stored μ, scored by the learned Q (not the buffer action, not π)
+  actor_.SampleFromStored(buffer, actor_rows_, n, enumerate_, rng_, actor_actions_, actor_mu_);
+  q_ = critic_eval_.Evaluate(actor_obs_, actor_actions_, n);
+  q_ *= static_cast<float>(scale_);
+  const WeightStats w = ActorCoefficients(q_, actor_mu_, n, s_, coeffs_);
+  adv_std_ += w.advantage_std;
+  w_mean_ += w.weight_mean;
+  w_max_ = std::max(w_max_, w.weight_max);
+  clipped_ += w.clipped_fraction;
   return actor_.Step(actor_obs_, actor_actions_, n, coeffs_, actor_opt_);
 }
 
@@ -191,6 +203,7 @@ IterationStats QwrAgent::Train(replay::ReplayBuffer& buffer, int iteration) {
     ComputeTargets(buffer);
     critic_loss += UpdateCritic(buffer);
   }
+  critic_eval_.CopyParamsFrom(critic_);
   for (int i = 0; i < s_.n_actor_steps; ++i) {
     core::ThrowIfStopRequested();
     actor_loss += ActorStep(buffer);
@@ -208,14 +221,14 @@ IterationStats QwrAgent::Train(replay::ReplayBuffer& buffer, int iteration) {
   normalizer_.Batch(buffer, rows, obs);
   const Actor::BufferFit fit = actor_.FitOnBuffer(buffer, rows, obs);
   IterationStats stats = {{"critic_loss", critic_loss / nc},
-          {"actor_loss", actor_loss / na},
-          {"mean_q", mean_q_ / nc},
-          {"mean_target", mean_target_ / nc},
-          {"advantage_std", adv_std_ / na},
-          {"weight_mean", w_mean_ / na},
-          {"weight_max", w_max_},
-          {"weight_clipped_fraction", clipped_ / na},
-          {"replay_steps", static_cast<double>(buffer.num_steps())}};
+                          {"actor_loss", actor_loss / na},
+                          {"mean_q", mean_q_ / nc},
+                          {"mean_target", mean_target_ / nc},
+                          {"advantage_std", adv_std_ / na},
+                          {"weight_mean", w_mean_ / na},
+                          {"weight_max", w_max_},
+                          {"weight_clipped_fraction", clipped_ / na},
+                          {"replay_steps", static_cast<double>(buffer.num_steps())}};
   AppendFitStats(stats, fit, actor_);
   return stats;
 }
@@ -238,6 +251,7 @@ void QwrAgent::Load(core::Reader& in) {
   actor_.Load(in);
   critic_.Load(in);
   target_.Load(in);
+  critic_eval_.CopyParamsFrom(critic_);
   actor_opt_.Load(in);
   critic_opt_.Load(in);
 }

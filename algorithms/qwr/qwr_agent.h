@@ -16,6 +16,17 @@
 
 namespace qwr::algorithms::qwr {
 
+// What the actor's weights looked like in one step.
+struct WeightStats {
+  double advantage_std = 0, weight_mean = 0, weight_max = 0, clipped_fraction = 0;
+};
+
+// The actor's coefficients c_ij = μ_ij · min(exp(adv_ij / β), w_max) for B states × n actions
+// (column i·n + j), from Q values in reward units; adv_ij = Q_ij − Σ_j μ_ij Q_ij, normalized
+// over the batch if enabled; μ_ij = 1/n for sampled actions, μ(a_j) for enumerated ones.
+WeightStats ActorCoefficients(const Eigen::Ref<const Matf>& q, const Eigen::Ref<const Matf>& mu,
+                              int n, const QwrSettings& s, Eigen::Ref<Matf> coeffs);
+
 class QwrAgent : public Agent {
  public:
   QwrAgent(const QwrSettings& settings, const core::Spaces& spaces, uint64_t seed);
@@ -40,7 +51,8 @@ class QwrAgent : public Agent {
   void ComputeTargets(const replay::ReplayBuffer& buffer);
   // one critic update on the sampled batch and its targets; returns the loss
   double UpdateCritic(const replay::ReplayBuffer& buffer);
-  // one actor step (sampling included); returns the loss
+  // one actor step (sampling included), scored by the critic as of the last Train (or
+  // construction / Load); returns the loss
   double ActorStep(const replay::ReplayBuffer& buffer);
   void SyncTarget() { target_.CopyParamsFrom(critic_); }
   void UpdateNormalizer(const replay::ReplayBuffer& buffer) { normalizer_.Update(buffer); }
@@ -68,7 +80,9 @@ class QwrAgent : public Agent {
   core::Rng init_rng_, rng_;
   ObsNormalizer normalizer_;
   Actor actor_;
-  nn::QNetwork<float> critic_, target_;
+  // critic_eval_ is the critic during the actor phase (the critic is fixed then): a copy with
+  // workspaces of its own, so that neither phase reallocates when the batch shape changes
+  nn::QNetwork<float> critic_, target_, critic_eval_;
   Optimizer actor_opt_, critic_opt_;
 
   // critic batch (fixed shapes: no allocation per step)

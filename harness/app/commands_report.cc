@@ -1,8 +1,92 @@
-// qwr report: filled in by the reports work.
+// qwr report: database → ReportData (reports/load.h) → index.html, report.md and CSV files
+// (reports/builder.h).
+//
+// Exit codes: 0 when the report has results; 1 when the database file is missing (the message
+// names the path) or when it has no finished run to compare (no runs at all, or none done: the
+// page that says so is still written and its path printed, with a warning on stderr); 2 for an
+// unknown --sweep (the message lists the valid sweep names) or a bad flag.
+#include <fmt/format.h>
+
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/error.h"
+#include "db/store.h"
 #include "harness/app/commands.h"
+#include "reports/builder.h"
+#include "reports/load.h"
 
 namespace qwr::app {
+namespace {
 
-void AddReportCommands(CLI::App& app) { (void)app; }
+// the flags of qwr report
+struct ReportFlags {
+  std::string db = "results.sqlite";
+  std::string out = "report";
+  std::string sweep;
+  std::vector<int64_t> at_steps;
+  uint64_t bootstrap_seed = 0;
+  int reps = 0;  // 0: the builder's defaults
+};
+
+int RunReport(const ReportFlags& flags) {
+  if (!std::filesystem::exists(flags.db)) {
+    throw core::RuntimeError("no database at '" + flags.db +
+                             "' (pass --db, or create one with `qwr run` or `qwr sweep`)");
+  }
+  db::StoreOptions store_options;
+  store_options.create_if_missing = false;
+  db::Store store = db::Store::Open(flags.db, store_options);
+  const std::optional<std::string> sweep =
+      flags.sweep.empty() ? std::nullopt : std::optional<std::string>(flags.sweep);
+  const reports::ReportData data = reports::LoadReportData(store, sweep);
+
+  reports::ReportOptions options;
+  options.bootstrap_seed = flags.bootstrap_seed;
+  options.extra_steps = flags.at_steps;
+  if (flags.reps > 0) {
+    options.aggregate_reps = flags.reps;
+    options.profile_reps = flags.reps;
+    options.comparison_reps = flags.reps;
+  }
+  const reports::ReportSummary summary = reports::BuildReport(data, options, flags.out);
+  const std::string index = summary.files.empty() ? flags.out : summary.files.front();
+  fmt::print("{}\n", index);
+  if (!summary.has_results) {
+    std::fprintf(stderr, "qwr: warning: %s (database %s); the page says so: %s\n",
+                 summary.message.c_str(), flags.db.c_str(), index.c_str());
+    return core::kExitRuntime;
+  }
+  fmt::print("{}; {} files in {}\n", summary.message, summary.files.size(), flags.out);
+  return core::kExitOk;
+}
+
+}  // namespace
+
+void AddReportCommands(CLI::App& app) {
+  CLI::App* sub = app.add_subcommand(
+      "report",
+      "write an HTML + Markdown + CSV report of a database's runs (exit 1 if there is nothing to "
+      "compare: missing database, no runs, or no finished run)");
+  auto flags = std::make_shared<ReportFlags>();
+  sub->add_option("--db", flags->db, "SQLite database")->capture_default_str();
+  sub->add_option("--out", flags->out, "output folder (created; report files are replaced)")
+      ->capture_default_str();
+  sub->add_option("--sweep", flags->sweep, "only the runs of this sweep (default: every run)");
+  sub->add_option("--at-steps", flags->at_steps,
+                  "also tabulate final scores at these env steps (repeatable)");
+  sub->add_option("--bootstrap-seed", flags->bootstrap_seed, "seed of every bootstrap")
+      ->capture_default_str();
+  sub->add_option("--reps", flags->reps,
+                  "bootstrap replicates of every statistic (default: 50000 for aggregates, 2000 "
+                  "for the others)")
+      ->check(CLI::PositiveNumber);
+  AddCommand(app, sub, [flags] { return RunReport(*flags); });
+}
 
 }  // namespace qwr::app

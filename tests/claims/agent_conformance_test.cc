@@ -14,18 +14,22 @@ struct Case {
 
 // small but complete configurations: continuous and discrete actions, image observations
 std::vector<Case> Cases() {
-  const core::Overrides qwr_small = {{"n_critic_steps", "20"}, {"n_actor_steps", "20"},
-                                     {"update_frequency", "7"}, {"steps_per_iteration", "150"},
+  const core::Overrides qwr_small = {{"n_critic_steps", "20"},
+                                     {"n_actor_steps", "20"},
+                                     {"update_frequency", "7"},
+                                     {"steps_per_iteration", "150"},
                                      {"hidden", "16,16"}};
-  const core::Overrides awr_small = {{"critic_steps", "20"}, {"actor_steps", "20"},
-                                     {"steps_per_iteration", "150"}, {"hidden", "16,16"}};
+  const core::Overrides awr_small = {{"critic_steps", "20"},
+                                     {"actor_steps", "20"},
+                                     {"steps_per_iteration", "150"},
+                                     {"hidden", "16,16"}};
   core::Overrides awr_learned = awr_small;
   awr_learned.push_back({"learned_std", "true"});
   core::Overrides awr_fourier = awr_small;
   awr_fourier.push_back({"policy_arch", "fourier"});
   awr_fourier.push_back({"fourier_features", "64"});
-  return {{"qwr", "PointMass", qwr_small},  {"qwr", "ChainGrid", qwr_small},
-          {"qwr", "Breakout", qwr_small},   {"awr", "PointMass", awr_learned},
+  return {{"qwr", "PointMass", qwr_small},         {"qwr", "ChainGrid", qwr_small},
+          {"qwr", "Breakout", qwr_small},          {"awr", "PointMass", awr_learned},
           {"awr", "ChainContinuous", awr_fourier}, {"random", "Hopper", {}}};
 }
 

@@ -20,10 +20,9 @@ inline std::unique_ptr<harness::Experiment> MakeExperiment(const std::string& al
   const algorithms::AlgoConfig config =
       algorithms::Resolve(algo, "quick", env, train_env->spec().suite, overrides);
   auto agent = algorithms::MakeAgent(config, train_env->spec().spaces(), seed);
-  return std::make_unique<harness::Experiment>(std::move(train_env), envs::MakeEnv(env),
-                                               std::move(agent),
-                                               harness::ExperimentOptions{seed, budget,
-                                                                          eval_episodes});
+  return std::make_unique<harness::Experiment>(
+      std::move(train_env), envs::MakeEnv(env), std::move(agent),
+      harness::ExperimentOptions{seed, budget, eval_episodes});
 }
 
 }  // namespace qwr::testing

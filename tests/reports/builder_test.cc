@@ -13,76 +13,18 @@
 
 #include "reports/reference.h"
 #include "reports/svg.h"
+#include "tests/reports/test_util.h"
 
 namespace qwr::reports {
 namespace {
 
 namespace fs = std::filesystem;
 using Catch::Detail::Approx;
-
-std::string ReadAll(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-// a CSV file as rows of column → value (quoted fields supported)
-std::vector<std::map<std::string, std::string>> ReadCsv(const fs::path& p) {
-  const std::string text = ReadAll(p);
-  std::vector<std::vector<std::string>> rows(1);
-  std::string field;
-  bool quoted = false;
-  for (size_t i = 0; i < text.size(); ++i) {
-    const char c = text[i];
-    if (quoted) {
-      if (c == '"' && i + 1 < text.size() && text[i + 1] == '"') {
-        field += '"';
-        ++i;
-      } else if (c == '"') {
-        quoted = false;
-      } else {
-        field += c;
-      }
-    } else if (c == '"') {
-      quoted = true;
-    } else if (c == ',') {
-      rows.back().push_back(field);
-      field.clear();
-    } else if (c == '\n') {
-      rows.back().push_back(field);
-      field.clear();
-      rows.emplace_back();
-    } else {
-      field += c;
-    }
-  }
-  if (rows.back().empty()) rows.pop_back();
-  std::vector<std::map<std::string, std::string>> out;
-  for (size_t r = 1; r < rows.size(); ++r) {
-    std::map<std::string, std::string> m;
-    for (size_t c = 0; c < rows[0].size() && c < rows[r].size(); ++c) m[rows[0][c]] = rows[r][c];
-    out.push_back(m);
-  }
-  return out;
-}
-
-std::map<std::string, std::string> FindRow(
-    const std::vector<std::map<std::string, std::string>>& rows,
-    const std::map<std::string, std::string>& match) {
-  for (const auto& row : rows) {
-    bool ok = true;
-    for (const auto& [k, v] : match) ok = ok && row.count(k) && row.at(k) == v;
-    if (ok) return row;
-  }
-  FAIL("no row matches");
-  return {};
-}
-
-double D(const std::map<std::string, std::string>& row, const std::string& key) {
-  REQUIRE(row.count(key));
-  return std::stod(row.at(key));
-}
+using test_util::D;
+using test_util::FindRow;
+using test_util::ReadAll;
+using test_util::ReadCsv;
+using test_util::TempDir;
 
 RunRecord Run(const std::string& env, const std::string& suite, const std::string& algo,
               const std::string& label, uint64_t seed, double half, double final) {
@@ -153,12 +95,6 @@ ReportOptions FastOptions() {
   o.comparison_reps = 500;
   o.bootstrap_seed = 17;
   return o;
-}
-
-fs::path TempDir(const std::string& name) {
-  const fs::path p = fs::path(QWR_BINARY_DIR) / "test_reports" / name;
-  fs::remove_all(p);
-  return p;
 }
 
 TEST_CASE("XML escaping replaces every markup character") {
@@ -312,8 +248,68 @@ TEST_CASE("The state-determines-action section reports AWR cloning the behaviour
   const std::string md = ReadAll(dir / "report.md");
   CHECK(md.find("AWR clones the buffer as predicted") != std::string::npos);
   CHECK(md.find("AWR does not exceed the behaviour policy, as predicted") != std::string::npos);
-  CHECK(md.find("QWR improves on the behaviour policy") != std::string::npos);
+  CHECK(md.find("QWR-LSE (not bound by Theorem 1) improves on the behaviour policy") !=
+        std::string::npos);
   CHECK(md.find("The data is consistent with Theorem 1 on ChainCont.") != std::string::npos);
+}
+
+// the degenerate sweep's labels on both chains; AWR's final return on ChainGrid is `grid_awr`
+ReportData ChainsData(double grid_awr) {
+  ReportData d;
+  for (const std::string env : {"ChainContinuous", "ChainGrid"}) {
+    for (uint64_t s = 0; s < 3; ++s) {
+      const double sd = static_cast<double>(s);
+      RunRecord awr =
+          Run(env, "toy", "awr", "AWR", s, 0.1, env == "ChainGrid" ? grid_awr : 0.1 + 0.01 * sd);
+      for (int i = 1; i <= 20; ++i) {
+        awr.iteration_stats.push_back(
+            {i, 1000 * i, "buffer_action_agreement", env == "ChainGrid" ? 0.6 : 0.97});
+      }
+      d.runs.push_back(awr);
+      d.runs.push_back(Run(env, "toy", "awr", "AWR-smooth", s, 0.5, 0.9 + 0.01 * sd));
+      d.runs.push_back(Run(env, "toy", "qwr", "QWR-LSE", s, 0.5, 1.0));
+      d.runs.push_back(Run(env, "toy", "random", "Behaviour", s, 0.1, 0.1 + 0.01 * sd));
+    }
+  }
+  return d;
+}
+
+TEST_CASE("The Theorem 1 section treats ChainGrid as the control and contrasts the chains") {
+  const fs::path dir = TempDir("chains");
+  BuildReport(ChainsData(/*grid_awr=*/0.9), FastOptions(), dir.string());
+  const std::string md = ReadAll(dir / "report.md");
+  CHECK(md.find("ChainContinuous (states never repeat)") != std::string::npos);
+  CHECK(md.find("ChainGrid (control: states repeat)") != std::string::npos);
+  // the memorizing AWR on the continuous chain: cloning, no improvement
+  CHECK(md.find("AWR clones the buffer as predicted") != std::string::npos);
+  CHECK(md.find("AWR does not exceed the behaviour policy, as predicted") != std::string::npos);
+  CHECK(md.find("The data is consistent with Theorem 1 on ChainContinuous.") != std::string::npos);
+  // the smooth AWR and QWR are not bound by the theorem
+  CHECK(md.find("AWR-smooth (smooth, not bound by Theorem 1) improves on the behaviour policy") !=
+        std::string::npos);
+  // the control: no verdict, then the contrast
+  CHECK(md.find("states repeat here with both actions, so cloning is not forced") !=
+        std::string::npos);
+  CHECK(md.find("ChainGrid is the control: Theorem 1 makes no prediction here") !=
+        std::string::npos);
+  CHECK(md.find("The data is consistent with Theorem 1 on ChainGrid") == std::string::npos);
+  CHECK(md.find("where states repeat (ChainGrid) but not where they never repeat "
+                "(ChainContinuous): the contrast Theorem 1 predicts") != std::string::npos);
+  const auto roles = ReadCsv(dir / "degenerate_returns.csv");
+  CHECK(FindRow(roles, {{"env", "ChainGrid"}, {"label", "AWR-smooth"}}).at("role") == "smooth AWR");
+  CHECK(FindRow(roles, {{"env", "ChainGrid"}, {"label", "AWR"}}).at("role") == "memorizing AWR");
+  // 20 iterations: every one in the CSV, the page thinned to every third and the last
+  CHECK(ReadCsv(dir / "degenerate_iterations.csv").size() == 40);
+  const std::string html = ReadAll(dir / "index.html");
+  CHECK(html.find("<td>ChainGrid</td><td>AWR</td><td>19</td>") != std::string::npos);
+  CHECK(html.find("<td>ChainGrid</td><td>AWR</td><td>20</td>") != std::string::npos);
+  CHECK(html.find("<td>ChainGrid</td><td>AWR</td><td>2</td>") == std::string::npos);
+
+  // AWR flat on the control too: the contrast is missing
+  const fs::path flat = TempDir("chains_flat");
+  BuildReport(ChainsData(/*grid_awr=*/0.1), FastOptions(), flat.string());
+  CHECK(ReadAll(flat / "report.md").find("improves on the behaviour policy on neither chain") !=
+        std::string::npos);
 }
 
 TEST_CASE("An AWR that beats the behaviour policy is reported as contradicting Theorem 1") {

@@ -1,12 +1,16 @@
 qwr_test(sweeps_tests SOURCES spec_test.cc plan_test.cc runner_test.cc slurm_test.cc
          LIBS qwr_sweeps)
 
+# end to end with the real binary: plan errors, dry run, a SIGKILLed sweep resumed to completion,
+# a failing cell reported while the rest complete
+add_test(NAME "sweeps: a killed local sweep resumes to every cell done exactly once"
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/local_sweep.sh $<TARGET_FILE:qwr>)
+set_tests_properties("sweeps: a killed local sweep resumes to every cell done exactly once"
+                     PROPERTIES TIMEOUT 240 LABELS sweeps)
+
 # the real Slurm integration test: a single-node cluster on localhost (munged, slurmctld,
-# slurmd) runs a generated job array and its merge job
-add_executable(sweeps_slurm_fixture slurm_fixture.cc)
-target_link_libraries(sweeps_slurm_fixture PRIVATE qwr_sweeps)
+# slurmd) runs the job array `qwr sweep --slurm` writes, and its merge job
 add_test(NAME "sweeps: a job array on a real single-node Slurm cluster merges every cell"
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_integration.sh
-                 $<TARGET_FILE:sweeps_slurm_fixture> ${CMAKE_CURRENT_SOURCE_DIR}/data/slurm_sweep.toml)
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_integration.sh $<TARGET_FILE:qwr>)
 set_tests_properties("sweeps: a job array on a real single-node Slurm cluster merges every cell"
                      PROPERTIES TIMEOUT 300 LABELS slurm RUN_SERIAL TRUE)

@@ -162,3 +162,44 @@ TEST_CASE("Batched critic targets equal the plain reference for sampled discrete
 
 }  // namespace
 }  // namespace qwr::algorithms::qwr
+
+namespace qwr::algorithms::qwr {
+namespace {
+
+// the value of a named diagnostic
+double Stat(const IterationStats& stats, const std::string& key) {
+  for (const auto& [k, v] : stats) {
+    if (k == key) return v;
+  }
+  FAIL("no statistic " << key);
+  return 0;
+}
+
+TEST_CASE("Actor weights are clipped at w_max and only there") {
+  const core::Spaces spaces{{3}, core::ActionSpace::Box({-1, -1}, {1, 1})};
+  QwrSettings s = Small(Aggregate::kLogSumExp, 4);
+  s.n_critic_steps = 5;
+  s.n_actor_steps = 5;
+  // a tiny beta makes exp(normalized adv / beta) overflow the clip for every positive advantage
+  s.beta = 0.01;
+  s.w_max = 20;
+  QwrAgent clipped(s, spaces, 1);
+  ReplayBuffer buffer(3, 2, clipped.dist_param_size(), clipped.schedule().capacity);
+  FillBuffer(clipped, buffer, spaces, 300);
+  Randomize(clipped.critic(), 4);
+  const IterationStats a = clipped.Train(buffer, 0);
+  CHECK(Stat(a, "weight_max") == 20.0);
+  CHECK(Stat(a, "weight_clipped_fraction") > 0.2);
+  CHECK(Stat(a, "weight_clipped_fraction") < 0.8);
+
+  s.w_max = 1e12;
+  s.beta = 10.0;
+  QwrAgent unclipped(s, spaces, 1);
+  Randomize(unclipped.critic(), 4);
+  const IterationStats b = unclipped.Train(buffer, 0);
+  CHECK(Stat(b, "weight_clipped_fraction") == 0.0);
+  CHECK(Stat(b, "weight_max") < 20.0);
+}
+
+}  // namespace
+}  // namespace qwr::algorithms::qwr

@@ -1,0 +1,109 @@
+#include "reports/load.h"
+
+#include <algorithm>
+#include <set>
+#include <tuple>
+
+#include "core/error.h"
+#include "core/strings.h"
+
+namespace qwr::reports {
+namespace {
+
+// every sweep name the database knows: the sweeps table and the runs' sweep column
+std::vector<std::string> SweepNames(db::Store& store, const std::vector<db::RunRecord>& runs) {
+  std::set<std::string> names;
+  for (const db::SweepRecord& s : store.Sweeps()) names.insert(s.name);
+  for (const db::RunRecord& r : runs) {
+    if (r.sweep) names.insert(*r.sweep);
+  }
+  return {names.begin(), names.end()};
+}
+
+RunRecord Convert(db::Store& store, const db::RunRecord& in) {
+  RunRecord out;
+  out.run_id = in.run_id;
+  out.algo = in.algo;
+  out.label = in.label;
+  out.preset = in.preset;
+  out.env = in.env;
+  out.suite = in.suite;
+  out.seed = in.seed;
+  out.status = std::string(db::StatusName(in.status));
+  out.message = in.message;
+  out.settings = in.settings;
+  out.provenance = SplitProvenance(in.provenance);
+  out.wall_seconds = in.wall_seconds;
+  out.cpu_seconds = in.cpu_seconds;
+  out.budget = in.budget_steps;
+  for (const db::EvalRecord& e : store.Evals(in.run_id)) {
+    out.evals.push_back({e.env_steps, e.mean_return, e.std_return, e.wall_seconds});
+  }
+  std::stable_sort(out.evals.begin(), out.evals.end(), [](const EvalPoint& a, const EvalPoint& b) {
+    return a.env_steps < b.env_steps;
+  });
+  for (const db::StatRecord& s : store.IterationStats(in.run_id)) {
+    out.iteration_stats.push_back({static_cast<int>(s.iteration), s.env_steps, s.key, s.value});
+  }
+  std::stable_sort(
+      out.iteration_stats.begin(), out.iteration_stats.end(),
+      [](const IterationStat& a, const IterationStat& b) { return a.iteration < b.iteration; });
+  return out;
+}
+
+}  // namespace
+
+std::vector<std::pair<std::string, std::string>> SplitProvenance(std::string_view text) {
+  std::vector<std::pair<std::string, std::string>> out;
+  const size_t first = text.find_first_not_of(" \t\r\n");
+  if (first == std::string_view::npos) return out;
+  if (text[first] == '{') {
+    out.emplace_back("provenance", std::string(text));
+    return out;
+  }
+  size_t pos = 0;
+  while (pos <= text.size()) {
+    size_t end = text.find('\n', pos);
+    if (end == std::string_view::npos) end = text.size();
+    std::string_view line = text.substr(pos, end - pos);
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    if (!line.empty()) {
+      const size_t eq = line.find('=');
+      if (eq == std::string_view::npos) {
+        out.emplace_back(std::string(line), "");
+      } else {
+        out.emplace_back(std::string(line.substr(0, eq)), std::string(line.substr(eq + 1)));
+      }
+    }
+    pos = end + 1;
+  }
+  return out;
+}
+
+ReportData LoadReportData(db::Store& store, const std::optional<std::string>& sweep) {
+  ReportData data;
+  const std::vector<db::RunRecord> all = store.Runs();
+  if (sweep) {
+    const std::vector<std::string> names = SweepNames(store, all);
+    if (std::find(names.begin(), names.end(), *sweep) == names.end()) {
+      if (names.empty()) {
+        throw core::UsageError("unknown sweep '" + *sweep + "': " + store.path() +
+                               " has no sweeps (omit --sweep to report every run)");
+      }
+      core::ThrowUnknown("sweep", *sweep, names);
+    }
+    data.sweep = *sweep;
+  }
+  for (const db::RunRecord& r : all) {
+    if (sweep && r.sweep != sweep) continue;
+    data.runs.push_back(Convert(store, r));
+  }
+  // the builder lists envs and labels in first-appearance order: make it readable and stable
+  std::stable_sort(data.runs.begin(), data.runs.end(), [](const RunRecord& a, const RunRecord& b) {
+    return std::tie(a.suite, a.env, LabelOf(a), a.seed, a.run_id) <
+           std::tie(b.suite, b.env, LabelOf(b), b.seed, b.run_id);
+  });
+  return data;
+}
+
+}  // namespace qwr::reports

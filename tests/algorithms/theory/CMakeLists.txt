@@ -1,0 +1,1 @@
+qwr_test(theory_tests SOURCES theorem1_test.cc theorem2_test.cc LIBS qwr_algorithms)

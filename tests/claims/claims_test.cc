@@ -1,0 +1,91 @@
+// The paper's claim in miniature, end to end through harness::Experiment with fixed seeds:
+// on the continuous-start chain (states never repeat) an AWR policy that memorizes its buffer
+// clones the behaviour policy, while QWR improves; on the grid chain (states repeat) AWR
+// improves too. The gap is optimal return − behaviour return, both computed exactly by the
+// chain's dynamic programming (envs/toy/chain.h).
+#include <catch2/catch.hpp>
+
+#include "common.h"
+#include "envs/toy/chain.h"
+#include "envs/toy/point_mass.h"
+
+namespace qwr::testing {
+namespace {
+
+struct Result {
+  double final_return = 0;
+  double agreement = 0;  // buffer_action_agreement of the last iteration
+};
+
+Result RunToBudget(const std::string& algo, const std::string& env,
+                   const core::Overrides& overrides, uint64_t seed, int64_t budget) {
+  auto e = MakeExperiment(algo, env, overrides, seed, budget, /*eval_episodes=*/20);
+  Result r;
+  while (!e->Done()) {
+    const harness::IterationResult it = e->RunIteration();
+    r.final_return = it.eval.mean_return;
+    for (const auto& [key, value] : it.stats) {
+      if (key == "buffer_action_agreement") r.agreement = value;
+    }
+  }
+  return r;
+}
+
+// AWR whose policy can memorize single states: 4096 random Fourier features of bandwidth 300
+// and a linear head, trained by SGD (a kernel machine with a narrow kernel)
+const core::Overrides kMemorizingAwr = {{"policy_arch", "fourier"},   {"fourier_bandwidth", "300"},
+                                        {"fourier_features", "4096"}, {"optimizer", "sgd"},
+                                        {"actor_lr", "10"},           {"critic_lr", "0.01"},
+                                        {"actor_steps", "600"}};
+
+TEST_CASE("On the continuous-start chain a memorizing AWR clones its data while QWR improves") {
+  const double behaviour = envs::ChainContinuous::UniformReturn();
+  const double gap = envs::ChainContinuous::OptimalReturn() - behaviour;
+  const Result awr = RunToBudget("awr", "ChainContinuous", kMemorizingAwr, /*seed=*/0,
+                                 /*budget=*/10000);
+  CHECK(awr.final_return <= behaviour + 0.1 * gap);
+  CHECK(awr.agreement >= 0.95);
+  const Result qwr = RunToBudget("qwr", "ChainContinuous", {}, /*seed=*/0, /*budget=*/10000);
+  CHECK(qwr.final_return >= behaviour + 0.5 * gap);
+}
+
+TEST_CASE("On the grid chain, where states repeat, AWR improves on the behaviour policy") {
+  const double behaviour = envs::ChainGrid::UniformReturn();
+  const double gap = envs::ChainGrid::OptimalReturn() - behaviour;
+  const Result awr = RunToBudget("awr", "ChainGrid", {}, /*seed=*/0, /*budget=*/10000);
+  CHECK(awr.final_return >= behaviour + 0.5 * gap);
+}
+
+TEST_CASE("A smooth AWR policy improves on the continuous-start chain by generalizing") {
+  // the contrast to the memorizing policy: an MLP shares what it learns across nearby states
+  const double behaviour = envs::ChainContinuous::UniformReturn();
+  const double gap = envs::ChainContinuous::OptimalReturn() - behaviour;
+  const Result awr = RunToBudget("awr", "ChainContinuous", {}, /*seed=*/0, /*budget=*/10000);
+  CHECK(awr.final_return >= behaviour + 0.5 * gap);
+}
+
+TEST_CASE("QWR reaches 80 percent of the reference controller's return on the point mass") {
+  // optimal return: the reference controller of envs/toy/point_mass.h (about -4 per episode);
+  // 80 % is measured on the way from the do-nothing policy (about -38.8) to it, averaged over
+  // the same 20 evaluation starts; budget 20,000 env steps with the quick preset
+  auto e = MakeExperiment("qwr", "PointMass", {}, /*seed=*/0, /*budget=*/20000, 20);
+  double controller = 0, noop = 0;
+  for (int i = 0; i < 20; ++i) {
+    auto env = envs::MakeEnv("PointMass");
+    const uint64_t seed = core::Rng::Derive(0, "eval/" + std::to_string(i)).NextU64();
+    env->Reset(seed);
+    const auto obs = env->obs();
+    const envs::PointMass::State start{obs[0], obs[1], obs[2], obs[3]};
+    controller += envs::PointMass::ControllerReturn(start) / 20;
+    double ret = 0;
+    const double zero[] = {0.0, 0.0};
+    for (int t = 0; t < env->spec().time_limit; ++t) ret += env->Step(zero).reward;
+    noop += ret / 20;
+  }
+  double final_return = 0;
+  while (!e->Done()) final_return = e->RunIteration().eval.mean_return;
+  CHECK(final_return >= noop + 0.8 * (controller - noop));
+}
+
+}  // namespace
+}  // namespace qwr::testing

@@ -1,0 +1,6 @@
+# acceptance tests of `qwr run`: they spawn the real binary
+if(TARGET qwr)
+  qwr_test(harness_tests SOURCES run_cli_test.cc LIBS qwr_harness qwr_db)
+  target_compile_definitions(harness_tests PRIVATE QWR_BINARY="$<TARGET_FILE:qwr>")
+  add_dependencies(harness_tests qwr)
+endif()

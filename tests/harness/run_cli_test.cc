@@ -1,0 +1,781 @@
+// Acceptance tests of `qwr run` (issue 5): the real binary is spawned, killed and signalled, and
+// the database and checkpoint files it leaves are read back directly.
+//
+// "Bit-identical parameters" is checked on the checkpoint file: its experiment state (networks,
+// optimizers, normalizer, replay buffer, every Rng, the env mid-episode, counters) must be the
+// same bytes, after the header that holds the run's wall and CPU seconds. The evals,
+// iteration_stats (all but the time/ keys), episodes and iterations tables are compared exactly,
+// doubles by their bits.
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <bit>
+#include <catch2/catch.hpp>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <random>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "core/provenance.h"
+#include "core/rng.h"
+#include "core/serialize.h"
+#include "db/store.h"
+#include "harness/run.h"
+
+extern char** environ;
+
+namespace qwr::harness {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+constexpr int kExitInterrupted = 75;
+// no child may take longer than this; a hung child fails the test instead of hanging it
+constexpr double kChildTimeoutSeconds = 120;
+
+// A fresh folder per test, removed afterwards.
+class TempDir {
+ public:
+  TempDir() {
+    std::string pattern = (fs::temp_directory_path() / "qwr_harness_test_XXXXXX").string();
+    if (!mkdtemp(pattern.data())) throw std::runtime_error("mkdtemp failed");
+    path_ = pattern;
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  std::string operator/(const std::string& name) const { return (path_ / name).string(); }
+
+ private:
+  fs::path path_;
+};
+
+// A spawned `qwr` whose stdout and stderr go to files.
+struct Child {
+  pid_t pid = -1;
+  std::string out_path, err_path;
+};
+
+// How a child ended.
+struct Outcome {
+  int exit_code = -1;  // -1 if killed by a signal
+  int signal = 0;
+  std::string out, err;
+};
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string Joined(const std::vector<std::string>& args) {
+  std::string out = "qwr";
+  for (const auto& a : args) out += " " + a;
+  return out;
+}
+
+// Starts `qwr args...`; `name` names its output files in `dir`.
+Child Spawn(const std::vector<std::string>& args, const TempDir& dir, const std::string& name) {
+  Child child{-1, dir / (name + ".out"), dir / (name + ".err")};
+  std::vector<std::string> argv_store = {QWR_BINARY};
+  argv_store.insert(argv_store.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : argv_store) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, child.out_path.c_str(),
+                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&actions, 2, child.err_path.c_str(),
+                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  const int rc = posix_spawn(&child.pid, QWR_BINARY, &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) throw std::runtime_error("posix_spawn failed for " + Joined(args));
+  return child;
+}
+
+// Waits for the child (killing it after kChildTimeoutSeconds) and collects its output.
+Outcome Wait(const Child& child) {
+  const auto deadline = Clock::now() + std::chrono::duration<double>(kChildTimeoutSeconds);
+  int status = 0;
+  bool timed_out = false;
+  while (true) {
+    const pid_t r = waitpid(child.pid, &status, WNOHANG);
+    if (r == child.pid) break;
+    if (r < 0) throw std::runtime_error("waitpid failed");
+    if (Clock::now() > deadline && !timed_out) {
+      timed_out = true;
+      kill(child.pid, SIGKILL);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  Outcome o;
+  if (WIFEXITED(status)) o.exit_code = WEXITSTATUS(status);
+  if (WIFSIGNALED(status)) o.signal = WTERMSIG(status);
+  o.out = Slurp(child.out_path);
+  o.err = Slurp(child.err_path);
+  if (timed_out) o.err += "\n[test: killed after the timeout]";
+  return o;
+}
+
+int runs_spawned = 0;
+
+// Runs `qwr args...` to completion.
+Outcome RunQwr(const std::vector<std::string>& args, const TempDir& dir) {
+  return Wait(Spawn(args, dir, "run" + std::to_string(runs_spawned++)));
+}
+
+// The small QWR configuration every resume test uses: ChainGrid's quick preset collects 500
+// steps per iteration, so `steps` / 500 iterations.
+std::vector<std::string> QwrArgs(const std::string& db, int64_t steps, uint64_t seed = 7) {
+  return {"run",
+          "--algo",
+          "qwr",
+          "--env",
+          "ChainGrid",
+          "--preset",
+          "quick",
+          "--set",
+          "n_critic_steps=50",
+          "--set",
+          "n_actor_steps=50",
+          "--seed",
+          std::to_string(seed),
+          "--db",
+          db,
+          "--steps",
+          std::to_string(steps),
+          "--eval-episodes",
+          "3",
+          "--quiet"};
+}
+
+// The run id the CLI derives for QwrArgs (budget excluded).
+std::string QwrRunId(uint64_t seed = 7) {
+  RunOptions o;
+  o.algo = "qwr";
+  o.env = "ChainGrid";
+  o.preset = "quick";
+  o.overrides = {{"n_critic_steps", "50"}, {"n_actor_steps", "50"}};
+  o.seed = seed;
+  return ResolveRun(o).run_id;
+}
+
+std::string CheckpointOf(const std::string& db, const std::string& run_id) {
+  return db + ".checkpoints/" + run_id + ".ckpt";
+}
+
+// The experiment state of a checkpoint: everything after the header (magic, format, run id,
+// version, wall seconds, CPU seconds), whose length follows from the strings it holds.
+std::string CheckpointState(const std::string& path) {
+  const std::string bytes = core::ReadFile(path);
+  core::Reader in(bytes, path);
+  const std::string magic = in.Str();
+  in.U64();
+  const std::string run_id = in.Str();
+  const std::string version = in.Str();
+  const size_t header = (8 + magic.size()) + 8 + (8 + run_id.size()) + (8 + version.size()) + 16;
+  REQUIRE(bytes.size() > header);
+  return bytes.substr(header);
+}
+
+std::string Bits(double v) { return std::to_string(std::bit_cast<uint64_t>(v)); }
+
+// Every training result of a run as text, doubles by their bits; wall and CPU times excluded.
+struct RunResults {
+  std::vector<std::string> evals, stats, episodes, iterations;
+  std::string state;  // the checkpoint's experiment state
+  bool operator==(const RunResults&) const = default;
+};
+
+RunResults ReadResults(const std::string& db, const std::string& run_id) {
+  db::StoreOptions existing;
+  existing.create_if_missing = false;
+  db::Store store = db::Store::Open(db, existing);
+  RunResults r;
+  for (const auto& e : store.Evals(run_id)) {
+    r.evals.push_back(std::to_string(e.iteration) + " " + std::to_string(e.env_steps) + " " +
+                      Bits(e.mean_return) + " " + Bits(e.std_return) + " " +
+                      std::to_string(e.episodes));
+  }
+  for (const auto& s : store.IterationStats(run_id)) {
+    if (s.key.rfind("time/", 0) == 0) continue;
+    r.stats.push_back(std::to_string(s.iteration) + " " + std::to_string(s.env_steps) + " " +
+                      s.key + " " + Bits(s.value));
+  }
+  for (const auto& e : store.Episodes(run_id)) {
+    r.episodes.push_back(std::to_string(e.iteration) + " " + std::to_string(e.episode) + " " +
+                         std::to_string(e.env_steps) + " " + Bits(e.episode_return) + " " +
+                         std::to_string(e.length));
+  }
+  for (const auto& i : store.Iterations(run_id)) {
+    r.iterations.push_back(std::to_string(i.iteration) + " " + std::to_string(i.env_steps));
+  }
+  r.state = CheckpointState(CheckpointOf(db, run_id));
+  return r;
+}
+
+void RequireSame(const RunResults& a, const RunResults& b) {
+  CHECK(a.evals == b.evals);
+  CHECK(a.stats == b.stats);
+  CHECK(a.episodes == b.episodes);
+  CHECK(a.iterations == b.iterations);
+  // not CHECK(a.state == b.state): a mismatch would print megabytes
+  const bool same_state = a.state == b.state;
+  CHECK(same_state);
+}
+
+std::optional<db::RunRecord> ReadRun(const std::string& db, const std::string& run_id) {
+  try {
+    db::StoreOptions existing;
+    existing.create_if_missing = false;
+    existing.busy_timeout_seconds = 5;
+    return db::Store::Open(db, existing).GetRun(run_id);
+  } catch (const std::exception&) {
+    return std::nullopt;  // not created yet
+  }
+}
+
+// Polls the database until `done(run)` holds or the child exits; false if it exited first.
+template <typename Pred>
+bool WaitForRun(const Child& child, const std::string& db, const std::string& run_id, Pred done) {
+  const auto deadline = Clock::now() + std::chrono::duration<double>(kChildTimeoutSeconds);
+  while (Clock::now() < deadline) {
+    if (const auto run = ReadRun(db, run_id); run && done(*run)) return true;
+    // exited (not reaped: Wait collects it)
+    siginfo_t info{};
+    if (waitid(P_PID, child.pid, &info, WEXITED | WNOHANG | WNOWAIT) == 0 && info.si_pid != 0) {
+      return false;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return false;
+}
+
+// The seed of the random kill points: $QWR_TEST_KILL_SEED replays a failure.
+uint64_t KillSeed() {
+  if (const char* s = std::getenv("QWR_TEST_KILL_SEED")) return std::strtoull(s, nullptr, 10);
+  return std::random_device{}();
+}
+
+// A delay of up to one iteration of the reference run in `db`, in milliseconds.
+int DelayWithinIteration(core::Rng& rng, const std::string& db, const std::string& run_id) {
+  db::StoreOptions existing;
+  existing.create_if_missing = false;
+  const auto iterations = db::Store::Open(db, existing).Iterations(run_id);
+  REQUIRE(!iterations.empty());
+  const double per_iteration = iterations.back().wall_seconds / iterations.size();
+  return static_cast<int>(rng.Uniform() * per_iteration * 1000);
+}
+
+}  // namespace
+
+TEST_CASE("A run killed with SIGKILL keeps every committed iteration and resumes bit-identically",
+          "[harness][cli][resume]") {
+  TempDir dir;
+  const std::string ref_db = dir / "ref.sqlite", db = dir / "killed.sqlite";
+  const std::string run_id = QwrRunId();
+  constexpr int64_t kSteps = 4000;  // 8 iterations
+  const Outcome ref = RunQwr(QwrArgs(ref_db, kSteps), dir);
+  INFO(ref.err);
+  REQUIRE(ref.exit_code == 0);
+  const RunResults want = ReadResults(ref_db, run_id);
+  REQUIRE(want.evals.size() == 8);
+
+  const uint64_t seed = KillSeed();
+  core::Rng rng(seed);
+  // after 1..5 of the 8 iterations, within the next iteration: at least two are left to cut
+  const int after_iterations = 1 + static_cast<int>(rng.UniformInt(5));
+  const int delay_ms = DelayWithinIteration(rng, ref_db, run_id);
+  std::printf("SIGKILL test: QWR_TEST_KILL_SEED=%llu -> kill %d ms after iteration %d is visible\n",
+              static_cast<unsigned long long>(seed), delay_ms, after_iterations);
+  INFO("QWR_TEST_KILL_SEED=" << seed << ": kill " << delay_ms << " ms after iteration "
+                             << after_iterations);
+
+  const Child child = Spawn(QwrArgs(db, kSteps), dir, "killed");
+  REQUIRE(WaitForRun(child, db, run_id,
+                     [&](const db::RunRecord& r) { return r.iterations >= after_iterations; }));
+  std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
+  // what the database holds just before the kill
+  db::Store store = db::Store::Open(db);
+  const auto evals_before = store.Evals(run_id);
+  const auto stats_before = store.IterationStats(run_id);
+  const auto episodes_before = store.Episodes(run_id);
+  REQUIRE(kill(child.pid, SIGKILL) == 0);
+  const Outcome killed = Wait(child);
+  REQUIRE(killed.signal == SIGKILL);
+
+  // no data lost: a healthy file that still holds every row read before the kill
+  CHECK(store.IntegrityCheck() == "ok");
+  const auto evals_after = store.Evals(run_id);
+  const auto stats_after = store.IterationStats(run_id);
+  const auto episodes_after = store.Episodes(run_id);
+  REQUIRE(evals_after.size() >= evals_before.size());
+  REQUIRE(stats_after.size() >= stats_before.size());
+  REQUIRE(episodes_after.size() >= episodes_before.size());
+  for (size_t i = 0; i < evals_before.size(); ++i) {
+    CHECK(evals_after[i].iteration == evals_before[i].iteration);
+    CHECK(Bits(evals_after[i].mean_return) == Bits(evals_before[i].mean_return));
+  }
+  for (size_t i = 0; i < stats_before.size(); ++i) {
+    CHECK(stats_after[i].key == stats_before[i].key);
+    CHECK(Bits(stats_after[i].value) == Bits(stats_before[i].value));
+  }
+  for (size_t i = 0; i < episodes_before.size(); ++i) {
+    CHECK(episodes_after[i].episode == episodes_before[i].episode);
+    CHECK(Bits(episodes_after[i].episode_return) == Bits(episodes_before[i].episode_return));
+  }
+  // the killed process never reached the end
+  const auto killed_run = store.GetRun(run_id);
+  REQUIRE(killed_run);
+  CHECK(killed_run->status == db::RunStatus::kRunning);
+  CHECK(killed_run->iterations < 8);
+
+  // the rerun takes over the dead holder's lease and finishes exactly as the straight run did
+  const Outcome rerun = RunQwr(QwrArgs(db, kSteps), dir);
+  INFO(rerun.err);
+  REQUIRE(rerun.exit_code == 0);
+  CHECK(store.GetRun(run_id)->status == db::RunStatus::kDone);
+  CHECK(store.IntegrityCheck() == "ok");
+  RequireSame(ReadResults(db, run_id), want);
+}
+
+TEST_CASE("SIGTERM mid-iteration exits 75 as interrupted and the rerun finishes bit-identically",
+          "[harness][cli][resume]") {
+  TempDir dir;
+  const std::string ref_db = dir / "ref.sqlite", db = dir / "term.sqlite";
+  const std::string run_id = QwrRunId();
+  constexpr int64_t kSteps = 2500;  // 5 iterations
+  const Outcome ref = RunQwr(QwrArgs(ref_db, kSteps), dir);
+  INFO(ref.err);
+  REQUIRE(ref.exit_code == 0);
+  const RunResults want = ReadResults(ref_db, run_id);
+  REQUIRE(want.evals.size() == 5);
+
+  const uint64_t seed = KillSeed();
+  core::Rng rng(seed);
+  // after 1..3 of the 5 iterations, within the next iteration
+  const int after_iterations = 1 + static_cast<int>(rng.UniformInt(3));
+  const int delay_ms = DelayWithinIteration(rng, ref_db, run_id);
+  std::printf("SIGTERM test: QWR_TEST_KILL_SEED=%llu -> signal %d ms after iteration %d\n",
+              static_cast<unsigned long long>(seed), delay_ms, after_iterations);
+  INFO("QWR_TEST_KILL_SEED=" << seed << ": SIGTERM " << delay_ms << " ms after iteration "
+                             << after_iterations);
+
+  const Child child = Spawn(QwrArgs(db, kSteps), dir, "term");
+  REQUIRE(WaitForRun(child, db, run_id,
+                     [&](const db::RunRecord& r) { return r.iterations >= after_iterations; }));
+  std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
+  REQUIRE(kill(child.pid, SIGTERM) == 0);
+  const Outcome term = Wait(child);
+  INFO(term.err);
+  REQUIRE(term.exit_code == kExitInterrupted);
+  CHECK(term.err.find("interrupted by signal " + std::to_string(SIGTERM)) != std::string::npos);
+  const auto run = ReadRun(db, run_id);
+  REQUIRE(run);
+  CHECK(run->status == db::RunStatus::kInterrupted);
+  CHECK(run->message.find("resumable") != std::string::npos);
+  CHECK(run->lease_host.empty());
+  CHECK(run->iterations >= after_iterations);
+
+  const Outcome rerun = RunQwr(QwrArgs(db, kSteps), dir);
+  INFO(rerun.err);
+  REQUIRE(rerun.exit_code == 0);
+  CHECK(ReadRun(db, run_id)->status == db::RunStatus::kDone);
+  RequireSame(ReadResults(db, run_id), want);
+}
+
+TEST_CASE("Extending a finished QWR run to a larger budget equals a run made with that budget",
+          "[harness][cli][resume]") {
+  TempDir dir;
+  const std::string direct_db = dir / "direct.sqlite", db = dir / "extended.sqlite";
+  const std::string run_id = QwrRunId();
+  const Outcome direct = RunQwr(QwrArgs(direct_db, 4000), dir);
+  INFO(direct.err);
+  REQUIRE(direct.exit_code == 0);
+  const RunResults want = ReadResults(direct_db, run_id);
+  REQUIRE(want.evals.size() == 8);
+
+  const Outcome first = RunQwr(QwrArgs(db, 2000), dir);
+  INFO(first.err);
+  REQUIRE(first.exit_code == 0);
+  auto run = ReadRun(db, run_id);
+  REQUIRE(run);
+  CHECK(run->status == db::RunStatus::kDone);
+  CHECK(run->env_steps == 2000);
+  CHECK(run->budget_steps == 2000);
+
+  // the same budget again is a no-op
+  const Outcome again = RunQwr(QwrArgs(db, 2000), dir);
+  REQUIRE(again.exit_code == 0);
+  CHECK(ReadRun(db, run_id)->iterations == 4);
+
+  const Outcome extended = RunQwr(QwrArgs(db, 4000), dir);
+  INFO(extended.err);
+  REQUIRE(extended.exit_code == 0);
+  run = ReadRun(db, run_id);
+  REQUIRE(run);
+  CHECK(run->status == db::RunStatus::kDone);
+  CHECK(run->env_steps == 4000);
+  CHECK(run->budget_steps == 4000);
+  RequireSame(ReadResults(db, run_id), want);
+}
+
+TEST_CASE("Two qwr run processes writing one database at once both complete with all rows",
+          "[harness][cli][db]") {
+  TempDir dir;
+  const std::string db = dir / "shared.sqlite";
+  const Child a = Spawn(QwrArgs(db, 2000, /*seed=*/1), dir, "a");
+  const Child b = Spawn(QwrArgs(db, 2000, /*seed=*/2), dir, "b");
+  const Outcome oa = Wait(a), ob = Wait(b);
+  INFO(oa.err << "\n---\n" << ob.err);
+  REQUIRE(oa.exit_code == 0);
+  REQUIRE(ob.exit_code == 0);
+  db::Store store = db::Store::Open(db);
+  CHECK(store.IntegrityCheck() == "ok");
+  REQUIRE(store.Runs().size() == 2);
+  for (const uint64_t seed : {1, 2}) {
+    const std::string id = QwrRunId(seed);
+    const auto run = store.GetRun(id);
+    REQUIRE(run);
+    CHECK(run->status == db::RunStatus::kDone);
+    CHECK(run->iterations == 4);
+    const auto evals = store.Evals(id);
+    REQUIRE(evals.size() == 4);
+    for (int i = 0; i < 4; ++i) {
+      CHECK(evals[i].iteration == i + 1);
+      CHECK(evals[i].env_steps == 500 * (i + 1));
+    }
+    CHECK(store.Iterations(id).size() == 4);
+    // every iteration has its statistics, and every training step belongs to an episode or
+    // to the episode still open at the end
+    std::vector<int> stats_per_iteration(4, 0);
+    for (const auto& s : store.IterationStats(id)) ++stats_per_iteration.at(s.iteration - 1);
+    for (int n : stats_per_iteration) CHECK(n == stats_per_iteration[0]);
+    CHECK(stats_per_iteration[0] > 3);
+    int64_t steps_in_episodes = 0;
+    for (const auto& e : store.Episodes(id)) steps_in_episodes += e.length;
+    CHECK(steps_in_episodes <= 2000);
+    CHECK(steps_in_episodes > 0);
+  }
+}
+
+TEST_CASE("Bad command-line input exits 2 with a clear message and writes nothing",
+          "[harness][cli][errors]") {
+  TempDir dir;
+  const std::string db = dir / "never.sqlite";
+  struct Case {
+    std::string what;
+    std::vector<std::string> args;
+    std::string message;  // a part of stderr
+  };
+  auto with = [&](std::vector<std::string> extra) {
+    std::vector<std::string> args = {"run", "--db", db, "--steps", "1000", "--quiet"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    return args;
+  };
+  const std::vector<Case> cases = {
+      {"unknown algo", with({"--algo", "qwrr", "--env", "ChainGrid"}), "qwrr"},
+      {"unknown env", with({"--algo", "qwr", "--env", "Hoper"}), "Hoper"},
+      {"unknown preset", with({"--algo", "qwr", "--env", "ChainGrid", "--preset", "fast"}), "fast"},
+      {"unknown key",
+       with({"--algo", "qwr", "--env", "ChainGrid", "--preset", "quick", "--set", "n_critc=3"}),
+       "n_critc"},
+      {"malformed --set",
+       with(
+           {"--algo", "qwr", "--env", "ChainGrid", "--preset", "quick", "--set", "n_critic_steps"}),
+       "n_critic_steps"},
+      {"out-of-range value",
+       with({"--algo", "qwr", "--env", "ChainGrid", "--preset", "quick", "--set", "gamma=2"}),
+       "gamma"},
+      {"negative --steps",
+       {"run", "--db", db, "--algo", "qwr", "--env", "ChainGrid", "--preset", "quick", "--steps=-5",
+        "--quiet"},
+       "--steps"},
+  };
+  for (const Case& c : cases) {
+    INFO(c.what << ": " << Joined(c.args));
+    const Outcome o = RunQwr(c.args, dir);
+    INFO("stderr: " << o.err);
+    CHECK(o.exit_code == 2);
+    CHECK(o.err.find("error") != std::string::npos);
+    CHECK(o.err.find(c.message) != std::string::npos);
+    // at most one error line, never a stack trace or an abort
+    CHECK(o.signal == 0);
+    CHECK_FALSE(fs::exists(db));
+    CHECK_FALSE(fs::exists(db + ".checkpoints"));
+  }
+}
+
+TEST_CASE("An unreadable or corrupt database exits 1 naming the file and is left untouched",
+          "[harness][cli][errors]") {
+  TempDir dir;
+  SECTION("random bytes") {
+    const std::string db = dir / "corrupt.sqlite";
+    std::string junk(8192, '\0');
+    core::Rng rng(/*seed=*/11);
+    for (char& c : junk) c = static_cast<char>(rng.UniformInt(256));
+    {
+      std::ofstream out(db, std::ios::binary);
+      out << junk;
+    }
+    const Outcome o = RunQwr(QwrArgs(db, 1000), dir);
+    INFO(o.err);
+    CHECK(o.exit_code == 1);
+    CHECK(o.signal == 0);
+    CHECK(o.err.find(db) != std::string::npos);
+    CHECK(Slurp(db) == junk);
+    CHECK_FALSE(fs::exists(CheckpointOf(db, QwrRunId())));
+  }
+  SECTION("a folder in place of the file") {
+    const std::string db = dir / "folder.sqlite";
+    fs::create_directory(db);
+    const Outcome o = RunQwr(QwrArgs(db, 1000), dir);
+    INFO(o.err);
+    CHECK(o.exit_code == 1);
+    CHECK(o.signal == 0);
+    CHECK(o.err.find(db) != std::string::npos);
+    CHECK(fs::is_empty(db));
+  }
+}
+
+TEST_CASE("A checkpoint of another run or a truncated checkpoint exits 1 and records nothing",
+          "[harness][cli][errors]") {
+  TempDir dir;
+  const std::string db = dir / "ckpt.sqlite";
+  const std::string id_a = QwrRunId(/*seed=*/1), id_b = QwrRunId(/*seed=*/2);
+  const Outcome a = RunQwr(QwrArgs(db, 500, /*seed=*/1), dir);
+  INFO(a.err);
+  REQUIRE(a.exit_code == 0);
+  const std::string ckpt_a = CheckpointOf(db, id_a);
+  const std::string bytes_a = Slurp(ckpt_a);
+  REQUIRE(!bytes_a.empty());
+
+  SECTION("another run's checkpoint") {
+    fs::copy_file(ckpt_a, CheckpointOf(db, id_b));
+    const Outcome b = RunQwr(QwrArgs(db, 500, /*seed=*/2), dir);
+    INFO(b.err);
+    CHECK(b.exit_code == 1);
+    CHECK(b.signal == 0);
+    CHECK(b.err.find("checkpoint of run " + id_a) != std::string::npos);
+    CHECK(b.err.find(id_b) != std::string::npos);
+    db::Store store = db::Store::Open(db);
+    CHECK(store.Evals(id_b).empty());
+    CHECK(store.Iterations(id_b).empty());
+    CHECK(Slurp(CheckpointOf(db, id_b)) == bytes_a);
+    CHECK(store.Evals(id_a).size() == 1);
+  }
+  SECTION("a checkpoint written by another version or format") {
+    // the same checkpoint with one header field changed
+    const std::string state = CheckpointState(ckpt_a);
+    core::Reader in(bytes_a, ckpt_a);
+    const std::string magic = in.Str();
+    const uint64_t format = in.U64();
+    const std::string run_id = in.Str();
+    const std::string version = in.Str();
+    const double wall = in.F64(), cpu = in.F64();
+    for (const bool other_version : {true, false}) {
+      INFO((other_version ? "another version" : "another format"));
+      core::Writer out;
+      out.Tag(magic);
+      out.U64(other_version ? format : format + 1);
+      out.Str(run_id);
+      out.Str(other_version ? version + "-other" : version);
+      out.F64(wall);
+      out.F64(cpu);
+      out.Raw(state.data(), state.size());
+      core::WriteFileAtomic(ckpt_a, out.bytes());
+      const Outcome again = RunQwr(QwrArgs(db, 1000, /*seed=*/1), dir);
+      INFO(again.err);
+      CHECK(again.exit_code == 1);
+      CHECK(again.signal == 0);
+      CHECK(again.err.find(other_version ? version + "-other" : "format") != std::string::npos);
+      db::Store store = db::Store::Open(db);
+      CHECK(store.Evals(id_a).size() == 1);
+      CHECK(Slurp(ckpt_a) == out.bytes());
+    }
+  }
+  SECTION("a truncated checkpoint") {
+    const std::string cut = bytes_a.substr(0, bytes_a.size() / 2);
+    core::WriteFileAtomic(ckpt_a, cut);
+    // a larger budget, so that the finished run is resumed from its checkpoint
+    const Outcome again = RunQwr(QwrArgs(db, 1000, /*seed=*/1), dir);
+    INFO(again.err);
+    CHECK(again.exit_code == 1);
+    CHECK(again.signal == 0);
+    CHECK(again.err.find(ckpt_a) != std::string::npos);
+    db::Store store = db::Store::Open(db);
+    CHECK(store.Evals(id_a).size() == 1);
+    CHECK(store.Iterations(id_a).size() == 1);
+    CHECK(Slurp(ckpt_a) == cut);
+  }
+}
+
+TEST_CASE("A run whose checkpoint is refused is marked failed, not left running",
+          "[harness][cli][errors]") {
+  TempDir dir;
+  const std::string db = dir / "status.sqlite";
+  const std::string id_a = QwrRunId(/*seed=*/1), id_b = QwrRunId(/*seed=*/2);
+  REQUIRE(RunQwr(QwrArgs(db, 500, /*seed=*/1), dir).exit_code == 0);
+  fs::copy_file(CheckpointOf(db, id_a), CheckpointOf(db, id_b));
+  const Outcome b = RunQwr(QwrArgs(db, 500, /*seed=*/2), dir);
+  REQUIRE(b.exit_code == 1);
+  const auto run = ReadRun(db, id_b);
+  REQUIRE(run);
+  CHECK(run->lease_host.empty());
+  CHECK(run->status == db::RunStatus::kFailed);
+  CHECK(run->message.find("not of run " + id_b) != std::string::npos);
+}
+
+TEST_CASE("A second trainer of a run in training refuses and names the holder's host and pid",
+          "[harness][cli][lease]") {
+  TempDir dir;
+  const std::string db = dir / "lease.sqlite";
+  const std::string run_id = QwrRunId();
+  const Child first = Spawn(QwrArgs(db, 200000), dir, "first");
+  REQUIRE(WaitForRun(first, db, run_id,
+                     [](const db::RunRecord& r) { return r.status == db::RunStatus::kRunning; }));
+  const Outcome second = RunQwr(QwrArgs(db, 200000), dir);
+  INFO(second.err);
+  CHECK(second.exit_code == 1);
+  CHECK(second.err.find("being trained by") != std::string::npos);
+  CHECK(second.err.find(core::CollectProvenance().host) != std::string::npos);
+  CHECK(second.err.find("pid " + std::to_string(first.pid)) != std::string::npos);
+  // the refusal changed nothing: the first trainer still holds the run and finishes cleanly
+  const auto run = ReadRun(db, run_id);
+  REQUIRE(run);
+  CHECK(run->status == db::RunStatus::kRunning);
+  CHECK(run->lease_pid == first.pid);
+  REQUIRE(kill(first.pid, SIGINT) == 0);
+  const Outcome o = Wait(first);
+  INFO(o.err);
+  CHECK(o.exit_code == kExitInterrupted);
+  CHECK(ReadRun(db, run_id)->status == db::RunStatus::kInterrupted);
+}
+
+TEST_CASE("A diverging run stops as diverged naming the iteration and keeps the earlier ones",
+          "[harness][cli][divergence]") {
+  TempDir dir;
+  const std::string db = dir / "diverge.sqlite";
+  // plain SGD with momentum 0.999 and step size 0.2, no gradient clip: the losses blow up within
+  // a few iterations (step size 1 already in the first)
+  const std::vector<std::string> args = {"run",
+                                         "--algo",
+                                         "awr",
+                                         "--env",
+                                         "PointMass",
+                                         "--preset",
+                                         "quick",
+                                         "--set",
+                                         "optimizer=sgd",
+                                         "--set",
+                                         "actor_lr=0.2",
+                                         "--set",
+                                         "critic_lr=0.2",
+                                         "--set",
+                                         "momentum=0.999",
+                                         "--set",
+                                         "grad_clip=0",
+                                         "--set",
+                                         "critic_steps=30",
+                                         "--set",
+                                         "actor_steps=30",
+                                         "--seed",
+                                         "1",
+                                         "--steps",
+                                         "10000",
+                                         "--eval-episodes",
+                                         "2",
+                                         "--db",
+                                         db,
+                                         "--quiet"};
+  RunOptions options;
+  options.algo = "awr";
+  options.env = "PointMass";
+  options.preset = "quick";
+  options.overrides = {{"optimizer", "sgd"},  {"actor_lr", "0.2"}, {"critic_lr", "0.2"},
+                       {"momentum", "0.999"}, {"grad_clip", "0"},  {"critic_steps", "30"},
+                       {"actor_steps", "30"}};
+  options.seed = 1;
+  const std::string run_id = ResolveRun(options).run_id;
+
+  const Outcome o = RunQwr(args, dir);
+  INFO(o.err);
+  REQUIRE(o.exit_code == 1);
+  CHECK(o.signal == 0);
+  const size_t at = o.err.find("diverged at iteration ");
+  REQUIRE(at != std::string::npos);
+  const int iteration =
+      std::atoi(o.err.c_str() + at + std::string("diverged at iteration ").size());
+  // the configuration was chosen so that at least one good iteration comes first
+  REQUIRE(iteration >= 2);
+  CHECK(iteration <= 20);  // 10000 steps of 500
+
+  db::Store store = db::Store::Open(db);
+  const auto run = store.GetRun(run_id);
+  REQUIRE(run);
+  CHECK(run->status == db::RunStatus::kDiverged);
+  CHECK(run->message.find("diverged at iteration " + std::to_string(iteration)) !=
+        std::string::npos);
+  CHECK(run->lease_host.empty());
+  CHECK(run->iterations == iteration - 1);
+  const auto evals = store.Evals(run_id);
+  REQUIRE(evals.size() == static_cast<size_t>(iteration - 1));
+  for (int i = 0; i < iteration - 1; ++i) {
+    CHECK(evals[i].iteration == i + 1);
+    CHECK(std::isfinite(evals[i].mean_return));
+  }
+  for (const auto& s : store.IterationStats(run_id)) CHECK(s.iteration < iteration);
+  CHECK(store.IntegrityCheck() == "ok");
+
+  // a rerun resumes from the last good checkpoint and diverges at the same iteration again
+  const Outcome again = RunQwr(args, dir);
+  INFO(again.err);
+  CHECK(again.exit_code == 1);
+  CHECK(again.err.find("diverged at iteration " + std::to_string(iteration)) != std::string::npos);
+  CHECK(store.Evals(run_id).size() == static_cast<size_t>(iteration - 1));
+}
+
+TEST_CASE("qwr eval of a finished run prints the mean return of its last evaluation",
+          "[harness][cli][eval]") {
+  TempDir dir;
+  const std::string db = dir / "eval.sqlite";
+  const std::string run_id = QwrRunId();
+  const Outcome run = RunQwr(QwrArgs(db, 1000), dir);
+  INFO(run.err);
+  REQUIRE(run.exit_code == 0);
+  const auto evals = db::Store::Open(db).Evals(run_id);
+  REQUIRE(evals.size() == 2);
+  // the same checkpoint on the same evaluation episodes (3 per iteration in QwrArgs)
+  const Outcome eval = RunQwr({"eval", run_id, "--db", db, "--episodes", "3"}, dir);
+  INFO(eval.err);
+  REQUIRE(eval.exit_code == 0);
+  char want[64];
+  std::snprintf(want, sizeof(want), "mean return %.3f", evals.back().mean_return);
+  CHECK(eval.out.find(want) != std::string::npos);
+  CHECK(eval.out.find("after 1000 env steps") != std::string::npos);
+
+  const Outcome missing = RunQwr({"eval", "nosuchrun", "--db", db}, dir);
+  CHECK(missing.exit_code == 2);
+  CHECK(missing.err.find("nosuchrun") != std::string::npos);
+}
+
+}  // namespace qwr::harness

@@ -1,0 +1,87 @@
+// Helpers shared by the report tests: reading the written files and fresh output folders.
+#ifndef QWR_TESTS_REPORTS_TEST_UTIL_H_
+#define QWR_TESTS_REPORTS_TEST_UTIL_H_
+
+#include <catch2/catch.hpp>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace qwr::reports::test_util {
+
+inline std::string ReadAll(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// a CSV file as rows of column → value (quoted fields supported)
+inline std::vector<std::map<std::string, std::string>> ReadCsv(const std::filesystem::path& p) {
+  const std::string text = ReadAll(p);
+  std::vector<std::vector<std::string>> rows(1);
+  std::string field;
+  bool quoted = false;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < text.size() && text[i + 1] == '"') {
+        field += '"';
+        ++i;
+      } else if (c == '"') {
+        quoted = false;
+      } else {
+        field += c;
+      }
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      rows.back().push_back(field);
+      field.clear();
+    } else if (c == '\n') {
+      rows.back().push_back(field);
+      field.clear();
+      rows.emplace_back();
+    } else {
+      field += c;
+    }
+  }
+  if (rows.back().empty()) rows.pop_back();
+  std::vector<std::map<std::string, std::string>> out;
+  for (size_t r = 1; r < rows.size(); ++r) {
+    std::map<std::string, std::string> m;
+    for (size_t c = 0; c < rows[0].size() && c < rows[r].size(); ++c) m[rows[0][c]] = rows[r][c];
+    out.push_back(m);
+  }
+  return out;
+}
+
+inline std::map<std::string, std::string> FindRow(
+    const std::vector<std::map<std::string, std::string>>& rows,
+    const std::map<std::string, std::string>& match) {
+  for (const auto& row : rows) {
+    bool ok = true;
+    for (const auto& [k, v] : match) ok = ok && row.count(k) && row.at(k) == v;
+    if (ok) return row;
+  }
+  FAIL("no row matches");
+  return {};
+}
+
+inline double D(const std::map<std::string, std::string>& row, const std::string& key) {
+  REQUIRE(row.count(key));
+  return std::stod(row.at(key));
+}
+
+inline std::filesystem::path TempDir(const std::string& name) {
+  const std::filesystem::path p = std::filesystem::path(QWR_BINARY_DIR) / "test_reports" / name;
+  std::filesystem::remove_all(p);
+  return p;
+}
+
+}  // namespace qwr::reports::test_util
+
+#endif  // QWR_TESTS_REPORTS_TEST_UTIL_H_

@@ -111,6 +111,9 @@ nn::PolicySpec MakePolicySpec(const PolicySettings& s, const core::Spaces& space
                                              : MakeBody(spaces.obs_shape, s.hidden);
   spec.out_size = spaces.action.discrete() ? spaces.action.n : spaces.action.size();
   spec.learned_log_std = s.learned_std && !spaces.action.discrete();
+  // a memorizing policy has no state-independent part: its bias would learn the advantage-
+  // weighted mean action and generalize it to every unseen state
+  spec.head_bias = s.arch != PolicyArch::kFourier;
   spec.init_log_std = std::log(s.std);
   return spec;
 }

@@ -6,7 +6,7 @@
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 out="${1:-$root/demo}"
-build="$root/build"
+build="$root/build-demo"
 cd "$root"
 
 bash scripts/setup.sh --browser

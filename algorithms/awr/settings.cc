@@ -16,8 +16,8 @@ const core::ParamSpec<AwrSettings>& AwrSpec() {
         .Bool("scale_steps_with_data", &S::scale_steps_with_data,
               "scale the step counts by new_samples / 2048 (reference code)")
         .Int("batch_size", &S::batch_size, 1, 1 << 16, "critic and actor minibatch size")
-        .Double("critic_lr", &S::critic_lr, 0, 10, "critic step size")
-        .Double("actor_lr", &S::actor_lr, 0, 10, "actor step size")
+        .Double("critic_lr", &S::critic_lr, 0, 1e3, "critic step size")
+        .Double("actor_lr", &S::actor_lr, 0, 1e3, "actor step size")
         .Enum("optimizer", &S::optimizer, {{"sgd", Optimizer::kSgd}, {"adam", Optimizer::kAdam}},
               "optimizer of both networks: SGD with momentum (reference) or Adam")
         .Double("momentum", &S::momentum, 0, 1, "SGD momentum")

@@ -54,9 +54,9 @@ const Mat<T>& Dense<T>::Backward(const ConstRef<T>& x, const ConstRef<T>& dy, bo
 }
 
 template <typename T>
-void Dense<T>::AppendParams(ParamList<T>& out) {
+void Dense<T>::AppendParams(ParamList<T>& out, bool include_bias) {
   out.push_back(ViewOf<T>(w_, dw_));
-  out.push_back(ViewOf<T>(b_, db_));
+  if (include_bias) out.push_back(ViewOf<T>(b_, db_));
 }
 
 template void FillUniform<float>(Eigen::Ref<Mat<float>>, double, core::Rng&);

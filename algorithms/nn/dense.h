@@ -37,8 +37,8 @@ class Dense {
   // Sets dW = dy xᵀ and db = Σ_columns dy; returns dx = Wᵀ dy if need_dx (else an empty matrix).
   const Mat<T>& Backward(const ConstRef<T>& x, const ConstRef<T>& dy, bool need_dx = true);
 
-  // Appends {W, b} to `out`.
-  void AppendParams(ParamList<T>& out);
+  // Appends {W, b} to `out`; with include_bias false only W (b then stays at its value).
+  void AppendParams(ParamList<T>& out, bool include_bias = true);
 
   Mat<T>& w() { return w_; }
   Vec<T>& b() { return b_; }

@@ -42,7 +42,7 @@ template <typename T>
 ParamList<T> PolicyNetwork<T>::Params() {
   ParamList<T> out;
   body_.AppendParams(out);
-  head_.AppendParams(out);
+  head_.AppendParams(out, spec_.head_bias);
   if (spec_.learned_log_std) out.push_back(ViewOf<T>(log_std_, dlog_std_));
   return out;
 }

@@ -159,7 +159,7 @@ void UseOneThread() {
   });
 }
 
-// "blas=<dir of the mapped libblas.so.3> OPENBLAS_NUM_THREADS=<value>"
+// "blas=<dir of the mapped libblas.so.3> OPENBLAS_NUM_THREADS=<value> ..."
 std::string BlasLabel() {
   std::ifstream maps("/proc/self/maps");
   std::string line, blas = "none";
@@ -175,8 +175,12 @@ std::string BlasLabel() {
     break;
   }
   const char* threads = std::getenv("OPENBLAS_NUM_THREADS");
+  // glibc's malloc hands the peer's large temporaries back to the kernel unless tuned, and
+  // the page faults of their next use dominate its time: say which allocator setting ran
+  const char* tunables = std::getenv("GLIBC_TUNABLES");
   return "blas=" + blas + " OPENBLAS_NUM_THREADS=" + (threads ? threads : "unset") +
-         " torch_threads=" + std::to_string(torch::get_num_threads());
+         " torch_threads=" + std::to_string(torch::get_num_threads()) +
+         " GLIBC_TUNABLES=" + (tunables ? tunables : "unset");
 }
 
 // A replay buffer as tensors, the two networks, the target copy and the two optimizers.
@@ -200,7 +204,11 @@ class Peer {
     obs_mean_ = obs_.mean(0);
     obs_inv_std_ = 1.0 / (obs_.std(0, /*unbiased=*/false) + 1e-5);
     SyncTarget();
+    forward_ok_ = SharedStatePartMatchesPlain();
   }
+
+  // Whether SharedStatePartMatchesPlain held at construction.
+  bool forward_ok() const { return forward_ok_; }
 
   void SyncTarget() {
     torch::NoGradGuard no_grad;
@@ -254,6 +262,24 @@ class Peer {
     return loss.item<double>();
   }
 
+  // The target network on B·T next states: the state part once per state and broadcast over
+  // the n samples must give what the plain evaluation (every state row repeated n times) gives.
+  bool SharedStatePartMatchesPlain() {
+    torch::NoGradGuard no_grad;
+    SampleCriticBatch();
+    const torch::Tensor obs = Normalize(obs_.index_select(0, step_rows_ + 1));
+    const torch::Tensor actions = mu_.index_select(0, step_rows_ + 1).unsqueeze(1) +
+                                  kStd * torch::randn({kBatch * kMargin, kSamples, shape_.action});
+    const torch::Tensor shared = target_->forward(obs, actions);
+    const torch::Tensor plain =
+        target_
+            ->forward(obs.repeat_interleave(kSamples, /*dim=*/0),
+                      actions.reshape({kBatch * kMargin * kSamples, 1, shape_.action}))
+            .view({kBatch * kMargin, kSamples});
+    const double error = (shared - plain).abs().max().item<double>();
+    return error <= 1e-4 * plain.abs().max().item<double>();
+  }
+
   double CriticStep() {
     SampleCriticBatch();
     return UpdateCritic(ComputeTargets());
@@ -297,6 +323,7 @@ class Peer {
   torch::Tensor obs_, mu_, actions_, rewards_, not_done_;
   torch::Tensor obs_mean_, obs_inv_std_;
   torch::Tensor starts_, step_rows_;
+  bool forward_ok_ = false;
 };
 
 // one peer per shape, built on first use and shared by the benchmarks of that shape
@@ -311,6 +338,14 @@ Peer& PeerFor(const EnvShape& e) {
   return *p;
 }
 
+// false (and the benchmark skipped with an error) if the peer's forward is wrong
+bool Checked(benchmark::State& state, Peer& p) {
+  if (!p.forward_ok()) {
+    state.SkipWithError("libtorch peer: shared state part differs from the plain forward");
+  }
+  return p.forward_ok();
+}
+
 // the counters of critic_step_benchmark.cc: GFLOP as a rate and the count of one step
 void SetRate(benchmark::State& state, double flops_per_iteration) {
   state.counters["GFLOP"] = benchmark::Counter(
@@ -321,12 +356,14 @@ void SetRate(benchmark::State& state, double flops_per_iteration) {
 
 void BM_CriticStep(benchmark::State& state, EnvShape e) {
   Peer& p = PeerFor(e);
+  if (!Checked(state, p)) return;
   for (auto _ : state) benchmark::DoNotOptimize(p.CriticStep());
   SetRate(state, CriticStepFlops(e));
 }
 
 void BM_CriticTargets(benchmark::State& state, EnvShape e) {
   Peer& p = PeerFor(e);
+  if (!Checked(state, p)) return;
   p.SampleCriticBatch();
   for (auto _ : state) {
     torch::Tensor targets = p.ComputeTargets();
@@ -338,6 +375,7 @@ void BM_CriticTargets(benchmark::State& state, EnvShape e) {
 
 void BM_ActorStep(benchmark::State& state, EnvShape e) {
   Peer& p = PeerFor(e);
+  if (!Checked(state, p)) return;
   for (auto _ : state) benchmark::DoNotOptimize(p.ActorStep());
   SetRate(state, ActorStepFlops(e));
 }

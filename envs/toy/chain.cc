@@ -39,14 +39,24 @@ double Chain::UniformReturnFrom(int start_index, double gamma) {
   return ChainDp(start_index, /*optimal=*/false, gamma);
 }
 
-Chain::Chain(std::string name)
-    : Env(EnvSpec{std::move(name), "toy", {1}, core::ActionSpace::Discrete(2), kHorizon}) {}
+Chain::Chain(std::string name, bool observe_time)
+    : Env(EnvSpec{std::move(name),
+                  "toy",
+                  {observe_time ? 2 : 1},
+                  core::ActionSpace::Discrete(2),
+                  kHorizon}),
+      observe_time_(observe_time) {}
+
+void Chain::Observe(int t) {
+  obs_[0] = x();
+  if (observe_time_) obs_[1] = static_cast<double>(t) / kHorizon;
+}
 
 double Chain::x() const { return std::min(1.0, kStep * index_ + offset_); }
 
 void Chain::ResetImpl(uint64_t seed) {
   DrawStart(seed);
-  obs_[0] = x();
+  Observe(/*t=*/0);
 }
 
 std::pair<double, bool> Chain::StepImpl(std::span<const double> action) {
@@ -54,14 +64,16 @@ std::pair<double, bool> Chain::StepImpl(std::span<const double> action) {
   if (a != kLeft && a != kRight) {
     throw std::logic_error(spec().name + ": action " + std::to_string(a) + " outside {0, 1}");
   }
+  // a left step that would leave [0, 1] is a no-op (the spec's clip would map every x < 0.05 to
+  // 0 and make states of different episodes coincide); the index dynamics, and so every
+  // return, are the same as with the clip
   if (a == kRight) {
     index_ += 1;
-  } else if (index_ == 0) {
-    offset_ = 0.0;  // clip(f - 0.05, 0, 1) = 0
-  } else {
+  } else if (index_ > 0) {
     index_ -= 1;
   }
-  obs_[0] = x();
+  // the base counts this step after StepImpl returns
+  Observe(elapsed_steps() + 1);
   const bool goal = index_ >= kGoalIndex;
   return {goal ? 1.0 : 0.0, goal};
 }
@@ -76,7 +88,7 @@ void Chain::LoadImpl(core::Reader& in) {
   offset_ = in.F64();
 }
 
-ChainContinuous::ChainContinuous() : Chain("ChainContinuous") {}
+ChainContinuous::ChainContinuous() : Chain("ChainContinuous", /*observe_time=*/true) {}
 
 void ChainContinuous::DrawStart(uint64_t seed) {
   // x0 = 0.3 u = 0.05 (6 u): the integer part of 6 u is the index, the rest the offset
@@ -98,7 +110,7 @@ double ChainContinuous::UniformReturn(double gamma) {
   return sum / kStartIndices;
 }
 
-ChainGrid::ChainGrid() : Chain("ChainGrid") {}
+ChainGrid::ChainGrid() : Chain("ChainGrid", /*observe_time=*/false) {}
 
 void ChainGrid::DrawStart(uint64_t /*seed*/) {
   index_ = kStartIndex;

@@ -1,7 +1,11 @@
 // Deterministic chains for AWR's state-determines-action case (docs: spec section 11 of
 // minatar.md, design 1).
-//   observation {1}: the position x in [0, 1]
-//   actions Discrete(2): 0 = left, 1 = right; x' = clip(x -/+ 0.05, 0, 1)
+//   observation: ChainContinuous {2}: the position x in [0, 1] and the time t / 50 (with the time
+//     in the state, the random walk's revisits of a position are distinct states too, so every
+//     state of its buffer has exactly one action: Theorem 1's premise); ChainGrid {1}: x only,
+//     so that its states repeat within and across episodes (the control)
+//   actions Discrete(2): 0 = left, 1 = right; x' = x -/+ 0.05, where a left step below 0 stays
+//     put (the spec's clip to 0 would merge the start offsets of different episodes)
 //   reward: 1 on reaching x >= 1, which is terminal; 0 otherwise
 //   truncates: 50 steps
 //   start: ChainContinuous draws x0 ~ U(0, 0.3) from the reset seed, so states never repeat
@@ -9,8 +13,7 @@
 //     control)
 // Exact arithmetic: the state is an integer index k plus a fractional offset f in [0, 0.05)
 // fixed at the start, x = 0.05 k + f; the goal is k = 20 (x >= 1 exactly when k >= 20, since
-// f < 0.05), and a left step from k = 0 clips to x = 0 (k = 0, f = 0). No float drift can keep
-// x from reaching 1.
+// f < 0.05), and a left step from k = 0 keeps k = 0. No float drift can keep x from reaching 1.
 #ifndef QWR_ENVS_TOY_CHAIN_H_
 #define QWR_ENVS_TOY_CHAIN_H_
 
@@ -43,7 +46,7 @@ class Chain : public Env {
   double x() const;
 
  protected:
-  explicit Chain(std::string name);
+  Chain(std::string name, bool observe_time);
   // Sets index_ and offset_ for a new episode.
   virtual void DrawStart(uint64_t seed) = 0;
 
@@ -51,6 +54,8 @@ class Chain : public Env {
   double offset_ = 0.0;
 
  private:
+  void Observe(int t);
+  bool observe_time_;
   void ResetImpl(uint64_t seed) final;
   std::pair<double, bool> StepImpl(std::span<const double> action) final;
   void SaveImpl(core::Writer& out) const final;

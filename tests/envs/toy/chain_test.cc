@@ -15,7 +15,7 @@ StepResult Move(Env& env, int a) {
   return env.Step(action);
 }
 
-TEST_CASE("ChainGrid starts at 0.15 and moves by 0.05, clipped at 0") {
+TEST_CASE("ChainGrid starts at 0.15 and moves by 0.05, staying put at 0") {
   ChainGrid env;
   CHECK(env.spec().obs_shape == std::vector<int>{1});
   CHECK(env.spec().action.n == 2);
@@ -28,6 +28,17 @@ TEST_CASE("ChainGrid starts at 0.15 and moves by 0.05, clipped at 0") {
   CHECK(env.obs()[0] == 0.0);
   CHECK(env.index() == 0);
   CHECK(Move(env, Chain::kRight).obs[0] == Approx(0.05).margin(1e-12));
+}
+
+TEST_CASE("ChainContinuous observes the position and the time") {
+  ChainContinuous env;
+  CHECK(env.spec().obs_shape == std::vector<int>{2});
+  CHECK(env.Reset(/*seed=*/3)[1] == 0.0);
+  const double x0 = env.obs()[0];
+  const StepResult r = Move(env, Chain::kRight);
+  CHECK(r.obs[0] == Approx(x0 + 0.05).margin(1e-12));
+  CHECK(r.obs[1] == Approx(1.0 / 50));
+  CHECK(Move(env, Chain::kLeft).obs[1] == Approx(2.0 / 50));
 }
 
 TEST_CASE("ChainGrid pays 1 and terminates on the 17th right step") {

@@ -46,9 +46,9 @@ const std::vector<Entry>& Entries() {
       MakeEntry<qwr::QwrSettings, qwr::QwrAgent>(
           "qwr", "Q-Value Weighted Regression (Kozakowski et al. 2021), Algorithm 2",
           qwr::QwrSpec(), qwr::QwrPresets()),
-      MakeEntry<awr::AwrSettings, awr::AwrAgent>(
-          "awr", "Advantage-Weighted Regression (Peng et al. 2019)", awr::AwrSpec(),
-          awr::AwrPresets()),
+      MakeEntry<awr::AwrSettings, awr::AwrAgent>("awr",
+                                                 "Advantage-Weighted Regression (Peng et al. 2019)",
+                                                 awr::AwrSpec(), awr::AwrPresets()),
       MakeEntry<random::RandomSettings, random::RandomAgent>(
           "random", "uniform random actions (baseline and behaviour policy)", random::RandomSpec(),
           random::RandomPresets()),

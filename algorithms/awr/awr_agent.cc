@@ -205,14 +205,14 @@ IterationStats AwrAgent::Train(replay::ReplayBuffer& buffer, int iteration) {
   normalizer_.Batch(buffer, rows, obs);
   const Actor::BufferFit fit = actor_.FitOnBuffer(buffer, rows, obs);
   IterationStats stats = {{"critic_loss", critic_loss / std::max(1, critic_steps)},
-          {"actor_loss", actor_loss / std::max(1, actor_steps)},
-          {"mean_q", mean_v / std::max(1.0, count)},
-          {"mean_target", mean_target},
-          {"advantage_std", std},
-          {"weight_mean", w_sum / na},
-          {"weight_max", w_top},
-          {"weight_clipped_fraction", clipped / na},
-          {"replay_steps", static_cast<double>(buffer.num_steps())}};
+                          {"actor_loss", actor_loss / std::max(1, actor_steps)},
+                          {"mean_q", mean_v / std::max(1.0, count)},
+                          {"mean_target", mean_target},
+                          {"advantage_std", std},
+                          {"weight_mean", w_sum / na},
+                          {"weight_max", w_top},
+                          {"weight_clipped_fraction", clipped / na},
+                          {"replay_steps", static_cast<double>(buffer.num_steps())}};
   AppendFitStats(stats, fit, actor_);
   return stats;
 }

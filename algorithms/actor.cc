@@ -301,7 +301,16 @@ uint64_t Actor::ParameterHash() const {
   return core::Hasher().Add(policy_.ParameterHash()).Digest();
 }
 
-void AppendFitStats(IterationStats& stats, const Actor::BufferFit& fit, const Actor& actor) {
+void AppendFitStats(IterationStats& stats, const replay::ReplayBuffer& buffer,
+                    const ObsNormalizer& normalizer, Actor& actor) {
+  std::vector<int64_t> rows;
+  const int64_t stride = std::max<int64_t>(1, buffer.size() / 2000);
+  for (int64_t r = 0; r < buffer.size(); r += stride) {
+    if (buffer.has_action(r)) rows.push_back(r);
+  }
+  Matf obs(buffer.obs_size(), rows.size());
+  normalizer.Batch(buffer, rows, obs);
+  const Actor::BufferFit fit = actor.FitOnBuffer(buffer, rows, obs);
   stats.emplace_back("policy_entropy", fit.entropy);
   stats.emplace_back("buffer_action_logprob", fit.logprob);
   if (actor.discrete()) {

@@ -117,9 +117,12 @@ class Actor {
   mutable std::vector<double> probs_;  // softmax scratch (sized once)
 };
 
-// Appends policy_entropy, buffer_action_logprob and, for discrete actions,
-// buffer_action_agreement, or for Gaussians policy_log_std (the mean log-std).
-void AppendFitStats(IterationStats& stats, const Actor::BufferFit& fit, const Actor& actor);
+// How the policy fits the buffer's own actions (the state-determines-action diagnostics), on an
+// evenly strided subset of at most 2000 step rows: appends policy_entropy,
+// buffer_action_logprob and, for discrete actions, buffer_action_agreement, or for Gaussians
+// policy_log_std (the mean log-std).
+void AppendFitStats(IterationStats& stats, const replay::ReplayBuffer& buffer,
+                    const ObsNormalizer& normalizer, Actor& actor);
 
 }  // namespace qwr::algorithms
 

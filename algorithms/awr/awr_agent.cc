@@ -196,14 +196,6 @@ IterationStats AwrAgent::Train(replay::ReplayBuffer& buffer, int iteration) {
   }
   const double na = std::max(1, actor_steps) * double(b);
 
-  std::vector<int64_t> rows;
-  const int64_t stride = std::max<int64_t>(1, buffer.size() / 2000);
-  for (int64_t r = 0; r < buffer.size(); r += stride) {
-    if (buffer.has_action(r)) rows.push_back(r);
-  }
-  Matf obs(spaces_.obs_size(), rows.size());
-  normalizer_.Batch(buffer, rows, obs);
-  const Actor::BufferFit fit = actor_.FitOnBuffer(buffer, rows, obs);
   IterationStats stats = {{"critic_loss", critic_loss / std::max(1, critic_steps)},
                           {"actor_loss", actor_loss / std::max(1, actor_steps)},
                           {"mean_q", mean_v / std::max(1.0, count)},
@@ -213,7 +205,7 @@ IterationStats AwrAgent::Train(replay::ReplayBuffer& buffer, int iteration) {
                           {"weight_max", w_top},
                           {"weight_clipped_fraction", clipped / na},
                           {"replay_steps", static_cast<double>(buffer.num_steps())}};
-  AppendFitStats(stats, fit, actor_);
+  AppendFitStats(stats, buffer, normalizer_, actor_);
   return stats;
 }
 

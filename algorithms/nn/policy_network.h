@@ -18,9 +18,9 @@ struct PolicySpec {
   BodySpec body;                 // MLP {256, 256} (MuJoCo) or a conv body
   int out_size = 0;              // action dimension (mean) or number of actions (logits)
   double head_init = 0.01;       // head weights ~ U(±head_init), bias 0 (trax's policy head)
-  bool head_bias = true;         // false: the head's bias stays 0 (no state-independent part)
   bool learned_log_std = false;  // append a trainable log-std vector (Gaussian only)
   double init_log_std = -0.916290731874155;  // log(0.4): trax's fixed std
+  bool head_bias = true;  // false: the head's bias stays 0 (no state-independent part)
 };
 
 template <typename T>

@@ -209,17 +209,6 @@ IterationStats QwrAgent::Train(replay::ReplayBuffer& buffer, int iteration) {
     actor_loss += ActorStep(buffer);
   }
   const double nc = std::max(1, s_.n_critic_steps), na = std::max(1, s_.n_actor_steps);
-
-  // how the policy fits the buffer's own actions (the state-determines-action diagnostics),
-  // on an evenly strided subset of at most 2000 step rows
-  std::vector<int64_t> rows;
-  const int64_t stride = std::max<int64_t>(1, buffer.size() / 2000);
-  for (int64_t r = 0; r < buffer.size(); r += stride) {
-    if (buffer.has_action(r)) rows.push_back(r);
-  }
-  Matf obs(spaces_.obs_size(), rows.size());
-  normalizer_.Batch(buffer, rows, obs);
-  const Actor::BufferFit fit = actor_.FitOnBuffer(buffer, rows, obs);
   IterationStats stats = {{"critic_loss", critic_loss / nc},
                           {"actor_loss", actor_loss / na},
                           {"mean_q", mean_q_ / nc},
@@ -229,7 +218,7 @@ IterationStats QwrAgent::Train(replay::ReplayBuffer& buffer, int iteration) {
                           {"weight_max", w_max_},
                           {"weight_clipped_fraction", clipped_ / na},
                           {"replay_steps", static_cast<double>(buffer.num_steps())}};
-  AppendFitStats(stats, fit, actor_);
+  AppendFitStats(stats, buffer, normalizer_, actor_);
   return stats;
 }
 

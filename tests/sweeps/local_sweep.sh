@@ -75,12 +75,13 @@ grep -qF "$tmp/bad.toml:6:" "$tmp/bad.out" ||
 grep -q "gamma" "$tmp/bad.out" || fail "the planning error does not name 'gamma': $(cat "$tmp/bad.out")"
 [ ! -e "$tmp/bad.sqlite" ] || fail "a refused sweep created its database"
 
-# the sweep: 2 entries x 1 env x 2 seeds = 4 cells; qwr does 4 iterations of 250 steps
+# the sweep: 2 entries x 1 env x 2 seeds = 4 cells; qwr does 12 iterations of 250 steps (long
+# enough that a cell seen mid-run is still running when the sweep is killed)
 cat > "$tmp/sweep.toml" << 'EOF'
 name = "local-e2e"
 envs = ["ChainGrid"]
 seeds = 2
-budget = 1000
+budget = 3000
 
 [[entry]]
 label = "Random"
@@ -102,7 +103,7 @@ EOF
 db="$tmp/results.sqlite"
 sweep=("$qwr" sweep "$tmp/sweep.toml" --db "$db" --jobs 2 --log-dir "$tmp/logs")
 cells=4
-iterations=4  # budget / steps_per_iteration, for every cell
+iterations=12  # budget / steps_per_iteration, for every cell
 
 # 2. a dry run writes nothing and lists every cell as todo
 "${sweep[@]}" --dry-run > "$tmp/dry1.out"

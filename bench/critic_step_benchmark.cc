@@ -86,8 +86,10 @@ struct Fixture {
   std::unique_ptr<QwrAgent> agent;
 };
 
-std::unique_ptr<Fixture> MakeFixture(const EnvShape& e) {
+std::unique_ptr<Fixture> MakeFixture(const EnvShape& e, const QwrSettings& settings = {},
+                                     int buffer_steps = kBufferSteps) {
   auto f = std::make_unique<Fixture>();
+  f->settings = settings;
   const core::Spaces spaces = SpacesOf(e);
   f->agent = std::make_unique<QwrAgent>(f->settings, spaces, /*seed=*/0);
   const int dist = f->agent->dist_param_size();
@@ -100,7 +102,7 @@ std::unique_ptr<Fixture> MakeFixture(const EnvShape& e) {
     for (double& x : obs) x = rng.Normal();
     for (float& m : mu) m = static_cast<float>(rng.Uniform(-1, 1));
   };
-  for (int step = 0; step < kBufferSteps; ++step) {
+  for (int step = 0; step < buffer_steps; ++step) {
     draw_state();
     for (double& x : action) x = rng.Uniform(-1, 1);
     const bool last = (step + 1) % kEpisodeLength == 0;
@@ -182,6 +184,55 @@ void BM_GemmCpuCache(benchmark::State& state, int m, int k, int n) { Gemm(state,
 
 // registered by hand: names keep their '/' exactly, and the CPU-cache GEMM runs first (before
 // the networks pin Eigen's cache sizes)
+// scaling of one critic step with batch size, samples, margin and observation size (paper
+// preset otherwise; a 10,000-step buffer, since the step's cost does not depend on its size)
+void BM_CriticStepScaling(benchmark::State& state, int batch, int n, int margin, int obs) {
+  QwrSettings s;
+  s.batch_size = batch;
+  s.n_samples = n;
+  s.margin = margin;
+  const EnvShape e = {"scaling", obs, kHalfCheetah.action};
+  auto f = MakeFixture(e, s, /*buffer_steps=*/10000);
+  for (auto _ : state) {
+    f->agent->SampleCriticBatch(*f->buffer);
+    f->agent->ComputeTargets(*f->buffer);
+    benchmark::DoNotOptimize(f->agent->UpdateCritic(*f->buffer));
+  }
+  SetRate(state, CriticStepFlops(s, e));
+}
+
+// one whole training iteration (100 critic + 100 actor steps, the normalizer update and the
+// buffer-fit diagnostics) against the replay buffer's size
+void BM_TrainIteration(benchmark::State& state, int buffer_steps) {
+  QwrSettings s;
+  s.n_critic_steps = 100;
+  s.n_actor_steps = 100;
+  auto f = MakeFixture(kHalfCheetah, s, buffer_steps);
+  int iteration = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(f->agent->Train(*f->buffer, iteration++));
+  state.counters["buffer_steps"] = buffer_steps;
+}
+
+void RegisterScaling() {
+  const int kDefaults[4] = {256, 8, 3, 17};
+  auto add = [](int b, int n, int t, int o) {
+    const std::string name = "BM_CriticStepScaling/batch:" + std::to_string(b) +
+                             "/n:" + std::to_string(n) + "/T:" + std::to_string(t) +
+                             "/obs:" + std::to_string(o);
+    benchmark::RegisterBenchmark(name.c_str(), BM_CriticStepScaling, b, n, t, o)
+        ->Unit(benchmark::kMillisecond);
+  };
+  for (int b : {64, 128, 512}) add(b, kDefaults[1], kDefaults[2], kDefaults[3]);
+  for (int n : {1, 2, 4, 16}) add(kDefaults[0], n, kDefaults[2], kDefaults[3]);
+  for (int t : {1, 2, 5}) add(kDefaults[0], kDefaults[1], t, kDefaults[3]);
+  for (int o : {17, 111, 376}) add(kDefaults[0], kDefaults[1], kDefaults[2], o);
+  for (int steps : {2000, 10000, 50000}) {
+    benchmark::RegisterBenchmark(("BM_TrainIteration/buffer:" + std::to_string(steps)).c_str(),
+                                 BM_TrainIteration, steps)
+        ->Unit(benchmark::kMillisecond);
+  }
+}
+
 void RegisterAll() {
   benchmark::RegisterBenchmark("BM_GemmCpuCache/256x256x6144", BM_GemmCpuCache, /*m=*/256,
                                /*k=*/256, /*n=*/6144)
@@ -211,6 +262,7 @@ void RegisterAll() {
 
 int main(int argc, char** argv) {
   qwr::algorithms::qwr::bench::RegisterAll();
+  qwr::algorithms::qwr::bench::RegisterScaling();
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();

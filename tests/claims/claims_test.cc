@@ -63,27 +63,44 @@ TEST_CASE("On the grid chain, where states repeat, AWR improves on the behaviour
   CHECK(awr.final_return >= behaviour + 0.5 * gap);
 }
 
-TEST_CASE("QWR reaches 80 percent of the reference controller's return on the point mass") {
-  // optimal return: the reference controller of envs/toy/point_mass.h (about -4 per episode);
-  // 80 % is measured on the way from the do-nothing policy (about -38.8) to it, averaged over
-  // the same 20 evaluation starts; budget 30,000 env steps with the quick preset
-  auto e = MakeExperiment("qwr", "PointMass", {}, /*seed=*/0, /*budget=*/30000, 20);
+// the reference return on PointMass: its controller (envs/toy/point_mass.h, about -4 per
+// episode) and the zero action (about -38.8), averaged over the 20 evaluation starts of seed 0
+struct PointMassReference {
   double controller = 0, noop = 0;
+};
+
+PointMassReference ReferenceReturns() {
+  PointMassReference ref;
   for (int i = 0; i < 20; ++i) {
     auto env = envs::MakeEnv("PointMass");
-    const uint64_t seed = core::Rng::Derive(0, "eval/" + std::to_string(i)).NextU64();
-    env->Reset(seed);
+    env->Reset(core::Rng::Derive(0, "eval/" + std::to_string(i)).NextU64());
     const auto obs = env->obs();
     const envs::PointMass::State start{obs[0], obs[1], obs[2], obs[3]};
-    controller += envs::PointMass::ControllerReturn(start) / 20;
+    ref.controller += envs::PointMass::ControllerReturn(start) / 20;
     double ret = 0;
     const double zero[] = {0.0, 0.0};
     for (int t = 0; t < env->spec().time_limit; ++t) ret += env->Step(zero).reward;
-    noop += ret / 20;
+    ref.noop += ret / 20;
   }
+  return ref;
+}
+
+// 80 % of the optimal return is measured on the way from the zero action to the controller
+TEST_CASE("QWR reaches 80 percent of the reference controller's return on the point mass") {
+  const PointMassReference ref = ReferenceReturns();
+  const Result qwr = RunToBudget("qwr", "PointMass", {}, /*seed=*/0, /*budget=*/30000);
+  CHECK(qwr.final_return >= ref.noop + 0.8 * (ref.controller - ref.noop));
+}
+
+TEST_CASE("AWR reaches 80 percent of the reference controller's return on the point mass") {
+  // the reference AWR (peng) with a replay of 4,096 steps: with the default 50,000 it regresses
+  // toward the mixture of all past behaviour and stalls near -21 (docs/results.md)
+  const PointMassReference ref = ReferenceReturns();
+  auto e = MakeExperiment("awr", "PointMass", {{"replay_steps", "4096"}}, /*seed=*/0,
+                          /*budget=*/40000, /*eval_episodes=*/20, /*preset=*/"peng");
   double final_return = 0;
   while (!e->Done()) final_return = e->RunIteration().eval.mean_return;
-  CHECK(final_return >= noop + 0.8 * (controller - noop));
+  CHECK(final_return >= ref.noop + 0.8 * (ref.controller - ref.noop));
 }
 
 }  // namespace

@@ -2,6 +2,9 @@
 //
 //   BM_EnvStep/<Name>    env.Step() with random actions (Reset at episode ends), steps/s
 //   BM_RawMjStep/<Name>  data->ctrl = action and frame_skip x mj_step on the same model, steps/s
+//   BM_EnvOverhead/<Name> both, interleaved in blocks of kBlock steps on the same trajectory
+//                         segment and timed with the thread's CPU clock, so that a load that
+//                         changes during the run affects both alike; counter overhead_pct
 //
 // Both replay one recorded cycle of kCycle steps: the same actions, and at the same indices a
 // reset (the env's Reset(seed); for the raw loop mj_resetData + the recorded reset state +
@@ -10,6 +13,7 @@
 #include <benchmark/benchmark.h>
 #include <mujoco/mujoco.h>
 
+#include <ctime>
 #include <memory>
 #include <string>
 #include <vector>
@@ -114,10 +118,60 @@ void BM_RawMjStep(benchmark::State& state) {
   mj_deleteData(d);
 }
 
+double ThreadSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+template <typename E>
+void BM_EnvOverhead(benchmark::State& state) {
+  constexpr int kBlock = 100;
+  E env, raw_env;
+  const Recording rec = Record(env);
+  Record(raw_env);  // the same model, for the raw loop's mjData
+  const mjModel* m = raw_env.model();
+  mjData* d = mj_makeData(m);
+  const int frame_skip = env.frame_skip();
+  double env_seconds = 0, raw_seconds = 0;
+  int t = 0;
+  for (auto _ : state) {
+    // the env on steps t .. t + kBlock, then the raw simulator on the same steps
+    double start = ThreadSeconds();
+    for (int k = 0; k < kBlock; ++k) {
+      const int i = (t + k) % kCycle;
+      if (rec.reset_before[i] >= 0) env.Reset(rec.seeds[rec.reset_before[i]]);
+      const StepResult r = env.Step(
+          std::span<const double>(rec.actions.data() + i * rec.action_size, rec.action_size));
+      benchmark::DoNotOptimize(r.reward);
+    }
+    env_seconds += ThreadSeconds() - start;
+    start = ThreadSeconds();
+    for (int k = 0; k < kBlock; ++k) {
+      const int i = (t + k) % kCycle;
+      if (const int episode = rec.reset_before[i]; episode >= 0) {
+        mj_resetData(m, d);
+        mju_copy(d->qpos, rec.qpos.data() + episode * m->nq, m->nq);
+        mju_copy(d->qvel, rec.qvel.data() + episode * m->nv, m->nv);
+        mj_forward(m, d);
+      }
+      mju_copy(d->ctrl, rec.actions.data() + i * rec.action_size, m->nu);
+      for (int j = 0; j < frame_skip; ++j) mj_step(m, d);
+      benchmark::DoNotOptimize(d->qpos[0]);
+    }
+    raw_seconds += ThreadSeconds() - start;
+    t = (t + kBlock) % kCycle;
+  }
+  state.counters["overhead_pct"] = 100.0 * (env_seconds / raw_seconds - 1.0);
+  state.SetItemsProcessed(2 * kBlock * state.iterations());
+  mj_deleteData(d);
+}
+
 template <typename E>
 void Register(const std::string& name) {
   benchmark::RegisterBenchmark(("BM_EnvStep/" + name).c_str(), BM_EnvStep<E>);
   benchmark::RegisterBenchmark(("BM_RawMjStep/" + name).c_str(), BM_RawMjStep<E>);
+  benchmark::RegisterBenchmark(("BM_EnvOverhead/" + name).c_str(), BM_EnvOverhead<E>);
 }
 
 }  // namespace

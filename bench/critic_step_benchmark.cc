@@ -201,6 +201,23 @@ void BM_CriticStepScaling(benchmark::State& state, int batch, int n, int margin,
   SetRate(state, CriticStepFlops(s, e));
 }
 
+// one target-sync interval of the paper preset (update_frequency critic steps), directly and
+// with the target cache (which first computes V_F of all 50,000 buffer states)
+void BM_SyncInterval(benchmark::State& state, bool cache) {
+  QwrSettings s;
+  s.target_cache = cache;
+  auto f = MakeFixture(kHalfCheetah, s);
+  for (auto _ : state) {
+    f->agent->SyncTarget();
+    if (cache) f->agent->RefreshTargetCache(*f->buffer);
+    for (int i = 0; i < s.update_frequency; ++i) {
+      f->agent->SampleCriticBatch(*f->buffer);
+      f->agent->ComputeTargets(*f->buffer);
+      benchmark::DoNotOptimize(f->agent->UpdateCritic(*f->buffer));
+    }
+  }
+}
+
 // one whole training iteration (100 critic + 100 actor steps, the normalizer update and the
 // buffer-fit diagnostics) against the replay buffer's size
 void BM_TrainIteration(benchmark::State& state, int buffer_steps) {
@@ -226,6 +243,10 @@ void RegisterScaling() {
   for (int n : {1, 2, 4, 16}) add(kDefaults[0], n, kDefaults[2], kDefaults[3]);
   for (int t : {1, 2, 5}) add(kDefaults[0], kDefaults[1], t, kDefaults[3]);
   for (int o : {17, 111, 376}) add(kDefaults[0], kDefaults[1], kDefaults[2], o);
+  benchmark::RegisterBenchmark("BM_SyncInterval/ours/HalfCheetah/direct", BM_SyncInterval, false)
+      ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("BM_SyncInterval/ours/HalfCheetah/cache", BM_SyncInterval, true)
+      ->Unit(benchmark::kMillisecond);
   for (int steps : {2000, 10000, 50000}) {
     benchmark::RegisterBenchmark(("BM_TrainIteration/buffer:" + std::to_string(steps)).c_str(),
                                  BM_TrainIteration, steps)

@@ -771,8 +771,9 @@ class Builder {
           t.rows.push_back({Txt(in_suite.front()->suite), Txt(env), Txt(labels[i]), Txt(labels[j]),
                             Int(static_cast<int64_t>(x.size())),
                             Int(static_cast<int64_t>(y.size())), Num(d.point),
+                            // the CSV's CI column names the interval; ci_lo and ci_hi hold it
                             Cell{fmt::format("[{}, {}]", FormatNumber(d.lo), FormatNumber(d.hi)),
-                                 fmt::format("{:.10g}", d.point)},
+                                 fmt::format("[{:.10g}, {:.10g}]", d.lo, d.hi)},
                             Num(w.t), Num(w.df), Num(w.p)});
           t.csv_extra.push_back({fmt::format("{:.10g}", d.lo), fmt::format("{:.10g}", d.hi)});
         }

@@ -89,23 +89,55 @@ void QwrAgent::SampleCriticBatch(const replay::ReplayBuffer& buffer) {
     for (int k = 0; k < t; ++k) next_rows_[i * t + k] = start + std::min(k, lengths_[i] - 1) + 1;
   }
   normalizer_.Batch(buffer, starts_, obs_);
-  normalizer_.Batch(buffer, next_rows_, next_obs_);
   for (int i = 0; i < b; ++i) {
     for (int d = 0; d < actions_.rows(); ++d) actions_(d, i) = buffer.action(starts_[i])[d];
   }
+  // with the target cache, V_F of the next states is already known
+  if (s_.target_cache) return;
+  normalizer_.Batch(buffer, next_rows_, next_obs_);
   actor_.SampleFromStored(buffer, next_rows_, s_.n_samples, enumerate_, rng_, next_actions_,
                           next_mu_);
 }
 
+void QwrAgent::RefreshTargetCache(const replay::ReplayBuffer& buffer) {
+  const int n = s_.n_samples;
+  const int64_t rows = buffer.size();
+  v_cache_.resize(rows);
+  // fixed-size chunks (the last one padded by repeating its last row): no workspace reshapes
+  constexpr int kChunk = 512;
+  cache_rows_.resize(kChunk);
+  cache_obs_.resize(spaces_.obs_size(), kChunk);
+  cache_actions_.resize(actor_.action_rows(), kChunk * n);
+  cache_mu_.resize(1, kChunk * n);
+  q_reward_.resize(n);
+  const float scale = static_cast<float>(scale_);
+  for (int64_t begin = 0; begin < rows; begin += kChunk) {
+    const int64_t count = std::min<int64_t>(kChunk, rows - begin);
+    for (int i = 0; i < kChunk; ++i) cache_rows_[i] = begin + std::min<int64_t>(i, count - 1);
+    normalizer_.Batch(buffer, cache_rows_, cache_obs_);
+    actor_.SampleFromStored(buffer, cache_rows_, n, enumerate_, rng_, cache_actions_, cache_mu_);
+    const Matf& q = target_.Evaluate(cache_obs_, cache_actions_, n);
+    for (int64_t i = 0; i < count; ++i) {
+      for (int j = 0; j < n; ++j) q_reward_[j] = scale * q(0, i * n + j);
+      v_cache_[begin + i] =
+          AggregateValues(q_reward_.data(), &cache_mu_(0, i * n), n, s_.aggregate, s_.temperature);
+    }
+  }
+}
+
 void QwrAgent::ComputeTargets(const replay::ReplayBuffer& buffer) {
   const int b = s_.batch_size, t = s_.margin, n = s_.n_samples;
-  const Matf& q = target_.Evaluate(next_obs_, next_actions_, n);
-  // V_F of every slot, in reward units
-  const float scale = static_cast<float>(scale_);
-  float* x = q_reward_.data();
-  for (int slot = 0; slot < b * t; ++slot) {
-    for (int j = 0; j < n; ++j) x[j] = scale * q(0, slot * n + j);
-    v_next_[slot] = AggregateValues(x, &next_mu_(0, slot * n), n, s_.aggregate, s_.temperature);
+  if (s_.target_cache) {
+    for (int slot = 0; slot < b * t; ++slot) v_next_[slot] = v_cache_[next_rows_[slot]];
+  } else {
+    const Matf& q = target_.Evaluate(next_obs_, next_actions_, n);
+    // V_F of every slot, in reward units
+    const float scale = static_cast<float>(scale_);
+    float* x = q_reward_.data();
+    for (int slot = 0; slot < b * t; ++slot) {
+      for (int j = 0; j < n; ++j) x[j] = scale * q(0, slot * n + j);
+      v_next_[slot] = AggregateValues(x, &next_mu_(0, slot * n), n, s_.aggregate, s_.temperature);
+    }
   }
   for (int i = 0; i < b; ++i) {
     for (int k = 0; k < lengths_[i]; ++k) {
@@ -198,7 +230,10 @@ IterationStats QwrAgent::Train(replay::ReplayBuffer& buffer, int iteration) {
   for (int i = 0; i < s_.n_critic_steps; ++i) {
     core::ThrowIfStopRequested();
     // hard copy of the target network, no Polyak averaging
-    if (i % s_.update_frequency == 0) SyncTarget();
+    if (i % s_.update_frequency == 0) {
+      SyncTarget();
+      if (s_.target_cache) RefreshTargetCache(buffer);
+    }
     SampleCriticBatch(buffer);
     ComputeTargets(buffer);
     critic_loss += UpdateCritic(buffer);

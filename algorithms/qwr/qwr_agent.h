@@ -55,6 +55,10 @@ class QwrAgent : public Agent {
   // construction / Load); returns the loss
   double ActorStep(const replay::ReplayBuffer& buffer);
   void SyncTarget() { target_.CopyParamsFrom(critic_); }
+  // target_cache: V_F of every buffer row from the (just synced) target network, with n
+  // actions drawn once per row from its stored μ; ComputeTargets then reads V_F from it until
+  // the next sync instead of evaluating the target network per use
+  void RefreshTargetCache(const replay::ReplayBuffer& buffer);
   void UpdateNormalizer(const replay::ReplayBuffer& buffer) { normalizer_.Update(buffer); }
 
   const std::vector<int64_t>& starts() const { return starts_; }
@@ -96,6 +100,10 @@ class QwrAgent : public Agent {
   std::vector<int64_t> actor_rows_;
   Matf actor_obs_, actor_actions_, actor_mu_, q_, coeffs_;
   Matf act_obs_;
+  // target cache (settings.target_cache)
+  std::vector<float> v_cache_;
+  std::vector<int64_t> cache_rows_;
+  Matf cache_obs_, cache_actions_, cache_mu_;
   // per-iteration sums of the diagnostics
   double mean_q_ = 0, mean_target_ = 0, adv_std_ = 0, w_mean_ = 0, w_max_ = 0, clipped_ = 0;
 };

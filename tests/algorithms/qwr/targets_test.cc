@@ -203,3 +203,36 @@ TEST_CASE("Actor weights are clipped at w_max and only there") {
 
 }  // namespace
 }  // namespace qwr::algorithms::qwr
+
+namespace qwr::algorithms::qwr {
+namespace {
+
+TEST_CASE("The target cache gives the direct path's targets when actions are enumerated") {
+  // enumeration draws no random actions, so cached and direct V_F see the same action sets
+  const core::Spaces spaces{{3}, core::ActionSpace::Discrete(3)};
+  for (Aggregate f : {Aggregate::kAvg, Aggregate::kMax, Aggregate::kLogSumExp}) {
+    QwrSettings s = Small(f, 3);
+    QwrAgent filler(s, spaces, /*seed=*/1), direct(s, spaces, /*seed=*/2);
+    s.target_cache = true;
+    QwrAgent cached(s, spaces, /*seed=*/2);
+    ReplayBuffer buffer(3, 1, direct.dist_param_size(), direct.schedule().capacity);
+    FillBuffer(filler, buffer, spaces, /*steps=*/300);
+    for (QwrAgent* agent : {&direct, &cached}) {
+      agent->UpdateNormalizer(buffer);
+      Randomize(agent->critic(), 11);
+      agent->SyncTarget();
+    }
+    cached.RefreshTargetCache(buffer);
+    direct.SampleCriticBatch(buffer);
+    cached.SampleCriticBatch(buffer);
+    REQUIRE(direct.starts() == cached.starts());
+    direct.ComputeTargets(buffer);
+    cached.ComputeTargets(buffer);
+    for (int i = 0; i < s.batch_size; ++i) {
+      CHECK(cached.targets()[i] == Approx(direct.targets()[i]).epsilon(1e-5).margin(1e-4));
+    }
+  }
+}
+
+}  // namespace
+}  // namespace qwr::algorithms::qwr

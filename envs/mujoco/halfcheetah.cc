@@ -1,6 +1,6 @@
 #include "envs/mujoco/halfcheetah.h"
 
-#include <algorithm>
+#include <limits>
 
 namespace qwr::envs {
 
@@ -15,19 +15,12 @@ HalfCheetah::HalfCheetah()
                        ResetNoise::kUniformPosNormalVel, /*rne_post_constraint=*/false}) {}
 
 std::pair<double, bool> HalfCheetah::StepImpl(std::span<const double> action) {
-  const double x_before = data_->qpos[0];
-  Simulate(action);
-  const double x_after = data_->qpos[0];
-  const double forward_reward = kForwardRewardWeight * (x_after - x_before) / dt();
+  const double forward_reward = kForwardRewardWeight * SimulateForward(action);
   const double ctrl_cost = kCtrlCostWeight * SquaredNorm(action);
   WriteObs();
   return {forward_reward - ctrl_cost, false};
 }
 
-void HalfCheetah::WriteObs() {
-  double* out = obs_.data();
-  out = std::copy(data_->qpos + 1, data_->qpos + model_->nq, out);
-  std::copy(data_->qvel, data_->qvel + model_->nv, out);
-}
+void HalfCheetah::WriteObs() { WritePlanarObs(std::numeric_limits<double>::infinity()); }
 
 }  // namespace qwr::envs

@@ -27,22 +27,13 @@ bool Hopper::IsHealthy() const {
 }
 
 std::pair<double, bool> Hopper::StepImpl(std::span<const double> action) {
-  const double x_before = data_->qpos[0];
-  Simulate(action);
-  const double x_after = data_->qpos[0];
-  const double forward_reward = kForwardRewardWeight * (x_after - x_before) / dt();
+  const double forward_reward = kForwardRewardWeight * SimulateForward(action);
   // gym v4: healthy_reward = float(is_healthy or terminate_when_unhealthy) * 1.0, always paid
   const double ctrl_cost = kCtrlCostWeight * SquaredNorm(action);
   WriteObs();
   return {forward_reward + kHealthyReward - ctrl_cost, !IsHealthy()};
 }
 
-void Hopper::WriteObs() {
-  double* out = obs_.data();
-  out = std::copy(data_->qpos + 1, data_->qpos + model_->nq, out);
-  for (int i = 0; i < model_->nv; ++i) {
-    *out++ = std::clamp(data_->qvel[i], -kVelocityClip, kVelocityClip);
-  }
-}
+void Hopper::WriteObs() { WritePlanarObs(kVelocityClip); }
 
 }  // namespace qwr::envs

@@ -1,5 +1,6 @@
 #include "envs/mujoco/mujoco_env.h"
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <utility>
@@ -67,6 +68,17 @@ void MujocoEnv::Simulate(std::span<const double> action) {
   for (int i = 0; i < config_.frame_skip; ++i) mj_step(model_, data_);
   // gym v4 (mujoco_env.py, _step_mujoco_simulation) calls this after the steps
   if (config_.rne_post_constraint) mj_rnePostConstraint(model_, data_);
+}
+
+double MujocoEnv::SimulateForward(std::span<const double> action) {
+  const double x_before = data_->qpos[0];
+  Simulate(action);
+  return (data_->qpos[0] - x_before) / dt_;
+}
+
+void MujocoEnv::WritePlanarObs(double vel_clip) {
+  double* out = std::copy(data_->qpos + 1, data_->qpos + model_->nq, obs_.data());
+  for (int i = 0; i < model_->nv; ++i) *out++ = std::clamp(data_->qvel[i], -vel_clip, vel_clip);
 }
 
 void MujocoEnv::ResetImpl(uint64_t seed) {

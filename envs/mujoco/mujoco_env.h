@@ -69,6 +69,11 @@ class MujocoEnv : public Env {
 
   // data->ctrl = action, then frame_skip x mj_step (and mj_rnePostConstraint if configured).
   void Simulate(std::span<const double> action);
+  // Simulate(action); returns the root's x velocity over the step, (x_after - x_before) / dt
+  // with x = qpos[0] (the planar walkers' forward reward before its weight).
+  double SimulateForward(std::span<const double> action);
+  // The planar walkers' observation: qpos[1:] then qvel clipped to ±vel_clip (infinity: none).
+  void WritePlanarObs(double vel_clip);
 
   void ResetImpl(uint64_t seed) final;
   void SaveImpl(core::Writer& out) const final;

@@ -10,6 +10,7 @@
 #include <cstring>
 #include <filesystem>
 #include <limits>
+#include <thread>
 #include <utility>
 
 #include "core/error.h"
@@ -316,11 +317,27 @@ Store Store::Open(const std::string& path, StoreOptions options) {
     }
   }
   store.Exec("PRAGMA foreign_keys = ON");
-  {
-    Stmt mode = store.Prepare("PRAGMA journal_mode = WAL");
-    if (!mode.Step() || mode.Text(0) != "wal") {
-      store.Fail("cannot switch to WAL journal mode");
+  // the switch to WAL needs an exclusive lock and SQLite does not wait on the busy handler for
+  // it: retry while another process is creating the same file, up to the busy timeout
+  const auto deadline = std::chrono::steady_clock::now() +
+                        std::chrono::duration<double>(store.options_.busy_timeout_seconds);
+  for (;;) {
+    sqlite3_stmt* mode = nullptr;
+    int rc = sqlite3_prepare_v2(store.db_, "PRAGMA journal_mode = WAL", -1, &mode, nullptr);
+    std::string result;
+    if (rc == SQLITE_OK) {
+      rc = sqlite3_step(mode);
+      if (rc == SQLITE_ROW) result = reinterpret_cast<const char*>(sqlite3_column_text(mode, 0));
     }
+    sqlite3_finalize(mode);
+    if (rc == SQLITE_ROW && result == "wal") break;
+    const int primary = rc & 0xff;
+    if ((primary == SQLITE_BUSY || primary == SQLITE_LOCKED) &&
+        std::chrono::steady_clock::now() < deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      continue;
+    }
+    store.Fail(fmt::format("cannot switch to WAL journal mode ({})", sqlite3_errmsg(store.db_)));
   }
   store.Exec("PRAGMA synchronous = NORMAL");
   store.Migrate();

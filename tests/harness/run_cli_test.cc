@@ -145,6 +145,10 @@ Outcome RunQwr(const std::vector<std::string>& args, const TempDir& dir) {
 
 // The small QWR configuration every resume test uses: ChainGrid's quick preset collects 500
 // steps per iteration, so `steps` / 500 iterations.
+// critic and actor steps per iteration: enough that an iteration lasts tens of milliseconds on
+// an idle machine, so that a signal sent "within an iteration" finds the run still training
+constexpr int kTrainSteps = 200;
+
 std::vector<std::string> QwrArgs(const std::string& db, int64_t steps, uint64_t seed = 7) {
   return {"run",
           "--algo",
@@ -154,9 +158,9 @@ std::vector<std::string> QwrArgs(const std::string& db, int64_t steps, uint64_t 
           "--preset",
           "quick",
           "--set",
-          "n_critic_steps=50",
+          "n_critic_steps=" + std::to_string(kTrainSteps),
           "--set",
-          "n_actor_steps=50",
+          "n_actor_steps=" + std::to_string(kTrainSteps),
           "--seed",
           std::to_string(seed),
           "--db",
@@ -174,7 +178,8 @@ std::string QwrRunId(uint64_t seed = 7) {
   o.algo = "qwr";
   o.env = "ChainGrid";
   o.preset = "quick";
-  o.overrides = {{"n_critic_steps", "50"}, {"n_actor_steps", "50"}};
+  o.overrides = {{"n_critic_steps", std::to_string(kTrainSteps)},
+                 {"n_actor_steps", std::to_string(kTrainSteps)}};
   o.seed = seed;
   return ResolveRun(o).run_id;
 }
@@ -263,7 +268,9 @@ bool WaitForRun(const Child& child, const std::string& db, const std::string& ru
     // exited (not reaped: Wait collects it)
     siginfo_t info{};
     if (waitid(P_PID, child.pid, &info, WEXITED | WNOHANG | WNOWAIT) == 0 && info.si_pid != 0) {
-      return false;
+      // it may have got there between the read above and its exit
+      const auto last = ReadRun(db, run_id);
+      return last && done(*last);
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }

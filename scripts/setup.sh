@@ -7,7 +7,7 @@
 set -euo pipefail
 
 packages=(
-  build-essential cmake pkg-config git clang-format
+  build-essential cmake pkg-config git clang-format procps hostname
   libeigen3-dev libmujoco-dev libqhull-dev libsqlite3-dev sqlite3 libfmt-dev catch2
   libbenchmark-dev libcli11-dev libtomlplusplus-dev python3 python3-numpy
 )

@@ -25,7 +25,12 @@ nn::BodySpec MakeBody(const std::vector<int>& obs_shape, const std::vector<int>&
 
 // --- ObsNormalizer
 
-ObsNormalizer::ObsNormalizer(int obs_size, int max_samples) : stats_(obs_size, max_samples) {
+ObsNormalizer::ObsNormalizer(const core::Spaces& spaces, const ObsNormSettings& settings)
+    : settings_(settings),
+      identity_(settings.mode == ObsNorm::kNone ||
+                (settings.mode == ObsNorm::kAuto && spaces.obs_shape.size() == 3)),
+      stats_(spaces.obs_size(), settings.samples),
+      one_(spaces.obs_size()) {
   Refresh();
 }
 
@@ -34,14 +39,17 @@ void ObsNormalizer::Refresh() {
   mean_.resize(n);
   inv_scale_.resize(n);
   for (int i = 0; i < n; ++i) {
-    mean_[i] = static_cast<float>(stats_.mean(i));
-    // trax's normalization: (x - mean) / (std + 1e-5)
-    inv_scale_[i] = static_cast<float>(1.0 / (stats_.std(i) + 1e-5));
+    mean_[i] = identity_ ? 0.0f : static_cast<float>(stats_.mean(i));
+    // trax's normalization (x - mean) / (std + 1e-5) (normalization.py), with xbpeng's floor on
+    // the std (util/normalizer.py:129): a dimension constant in the first iteration would
+    // otherwise scale its later values by 1e5
+    const double std = std::max(stats_.std(i), settings_.std_floor);
+    inv_scale_[i] = identity_ ? 1.0f : static_cast<float>(1.0 / (std + 1e-5));
   }
 }
 
 void ObsNormalizer::Update(const replay::ReplayBuffer& buffer) {
-  if (stats_.frozen()) return;
+  if (identity_ || stats_.frozen()) return;
   std::vector<double> obs(buffer.obs_size());
   for (int64_t row = buffer.first_row_of_iteration(); row < buffer.size(); ++row) {
     if (!buffer.has_action(row)) continue;
@@ -52,19 +60,43 @@ void ObsNormalizer::Update(const replay::ReplayBuffer& buffer) {
   Refresh();
 }
 
-void ObsNormalizer::Batch(const replay::ReplayBuffer& buffer, std::span<const int64_t> rows,
-                          Eigen::Ref<Matf> out) const {
-  const int n = buffer.obs_size();
-  for (size_t b = 0; b < rows.size(); ++b) {
-    const Eigen::Map<const Eigen::VectorXf> x(buffer.obs(rows[b]), n);
-    out.col(b) = (x - mean_).cwiseProduct(inv_scale_);
+void ObsNormalizer::Normalize(const float* x, float* out, bool record) const {
+  const int n = static_cast<int>(mean_.size());
+  const float clip = static_cast<float>(settings_.clip);
+  float top = 0;
+  int64_t clipped = 0;
+  for (int i = 0; i < n; ++i) {
+    const float v = (x[i] - mean_[i]) * inv_scale_[i];
+    const float a = std::abs(v);
+    top = std::max(top, a);
+    if (clip > 0 && a > clip) {
+      out[i] = v > 0 ? clip : -clip;
+      ++clipped;
+    } else {
+      out[i] = v;
+    }
   }
+  if (!record) return;
+  abs_max_ = std::max(abs_max_, double(top));
+  clipped_ += clipped;
+  seen_ += n;
+}
+
+void ObsNormalizer::Batch(const replay::ReplayBuffer& buffer, std::span<const int64_t> rows,
+                          Eigen::Ref<Matf> out, bool record) const {
+  for (size_t b = 0; b < rows.size(); ++b) Normalize(buffer.obs(rows[b]), &out(0, b), record);
 }
 
 void ObsNormalizer::One(std::span<const double> obs, Eigen::Ref<Matf> out) const {
-  for (int i = 0; i < mean_.size(); ++i) {
-    out(i, 0) = (static_cast<float>(obs[i]) - mean_[i]) * inv_scale_[i];
-  }
+  std::transform(obs.begin(), obs.end(), one_.begin(), [](double v) { return float(v); });
+  Normalize(one_.data(), &out(0, 0), /*record=*/false);
+}
+
+void ObsNormalizer::TakeStats(IterationStats& stats) {
+  stats.emplace_back("obs_norm_abs_max", abs_max_);
+  stats.emplace_back("obs_clipped_fraction", seen_ ? double(clipped_) / double(seen_) : 0.0);
+  abs_max_ = 0;
+  clipped_ = seen_ = 0;
 }
 
 void ObsNormalizer::Save(core::Writer& out) const { stats_.Save(out); }
@@ -309,7 +341,7 @@ void AppendFitStats(IterationStats& stats, const replay::ReplayBuffer& buffer,
     if (buffer.has_action(r)) rows.push_back(r);
   }
   Matf obs(buffer.obs_size(), rows.size());
-  normalizer.Batch(buffer, rows, obs);
+  normalizer.Batch(buffer, rows, obs, /*record=*/false);
   const Actor::BufferFit fit = actor.FitOnBuffer(buffer, rows, obs);
   stats.emplace_back("policy_entropy", fit.entropy);
   stats.emplace_back("buffer_action_logprob", fit.logprob);

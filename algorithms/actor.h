@@ -24,23 +24,39 @@ using Matf = nn::Mat<float>;
 // filters 3×3 stride 1, ReLU) followed by dense `hidden` layers for image observations.
 nn::BodySpec MakeBody(const std::vector<int>& obs_shape, const std::vector<int>& hidden);
 
-// Observation normalization shared by actor and critic (running mean/std, then frozen).
+// Observation normalization shared by actor and critic: running mean/std over the first
+// `samples` observations, then frozen; x' = clip((x - mean) / (max(std, floor) + 1e-5)), or the
+// identity. It also measures what it hands the networks (TakeStats).
 class ObsNormalizer {
  public:
-  ObsNormalizer(int obs_size, int max_samples);
+  ObsNormalizer(const core::Spaces& spaces, const ObsNormSettings& settings);
   // feeds the step rows of the latest iteration (until frozen) and refreshes the float scale
   void Update(const replay::ReplayBuffer& buffer);
   // column b of `out` = normalized observation of `rows[b]`
+  // (diagnostics pass record = false: they stay out of TakeStats)
   void Batch(const replay::ReplayBuffer& buffer, std::span<const int64_t> rows,
-             Eigen::Ref<Matf> out) const;
+             Eigen::Ref<Matf> out, bool record = true) const;
   void One(std::span<const double> obs, Eigen::Ref<Matf> out) const;
   void Save(core::Writer& out) const;
   void Load(core::Reader& in);
 
+  bool identity() const { return identity_; }
+  // appends obs_norm_abs_max (the largest |normalized input| before the clip) and
+  // obs_clipped_fraction over the training inputs (Batch) since the last call, then resets them
+  void TakeStats(IterationStats& stats);
+
  private:
   void Refresh();
+  // normalizes and clips one observation; training inputs (`record`) enter the statistics
+  void Normalize(const float* x, float* out, bool record) const;
+  ObsNormSettings settings_;
+  bool identity_;
   nn::RunningNormalizer stats_;
   Eigen::VectorXf mean_, inv_scale_;
+  mutable std::vector<float> one_;  // One()'s observation as float
+  // what the networks were handed since the last TakeStats
+  mutable double abs_max_ = 0;
+  mutable int64_t clipped_ = 0, seen_ = 0;
 };
 
 // Adam or SGD with momentum behind one interface.

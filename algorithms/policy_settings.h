@@ -35,6 +35,41 @@ void DeclarePolicyParams(core::ParamSpec<S>& spec) {
               "std of the Fourier projection (on normalized observations)");
 }
 
+// How observations are normalized before the networks (ObsNormalizer in actor.h).
+enum class ObsNorm {
+  kAuto,     // running for vector observations, none for images (MinAtar's raw 0/1 frames)
+  kRunning,  // running mean/std over the first samples, then frozen
+  kNone,     // the raw observation
+};
+
+struct ObsNormSettings {
+  ObsNorm mode = ObsNorm::kAuto;
+  double clip = 10;         // normalized inputs are clipped to [-clip, clip] (0: no clip)
+  double std_floor = 0.01;  // the std is at least this (xbpeng util/normalizer.py:129)
+  int samples = 300000;     // observations fed to the running statistics, then frozen
+};
+
+// The normalizer parameters every agent's settings struct S declares under the same names
+// (obs_normalizer, obs_clip, obs_std_floor; normalizer_samples is declared by each agent).
+template <typename S>
+void DeclareObsNormParams(core::ParamSpec<S>& spec) {
+  spec.Enum("obs_normalizer", &S::obs_normalizer,
+            {{"auto", ObsNorm::kAuto}, {"running", ObsNorm::kRunning}, {"none", ObsNorm::kNone}},
+            "observation normalizer: auto = running for vectors, none for images (MinAtar)")
+      .OmitDefault()
+      .Double("obs_clip", &S::obs_clip, 0, 1e12,
+              "clip of the normalized observations to [-obs_clip, obs_clip] (0: no clip)")
+      .OmitDefault()
+      .Double("obs_std_floor", &S::obs_std_floor, 0, 1e6,
+              "lower bound of the normalizer's std (xbpeng: 0.01)")
+      .OmitDefault();
+}
+
+template <typename S>
+ObsNormSettings ObsNormOf(const S& s) {
+  return {s.obs_normalizer, s.obs_clip, s.obs_std_floor, s.normalizer_samples};
+}
+
 template <typename S>
 PolicySettings PolicyOf(const S& s) {
   return {s.hidden,      s.policy_std,       s.learned_std,

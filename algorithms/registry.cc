@@ -3,6 +3,7 @@
 #include <functional>
 
 #include "algorithms/awr/awr_agent.h"
+#include "algorithms/loop_settings.h"
 #include "algorithms/qwr/qwr_agent.h"
 #include "algorithms/random/random_agent.h"
 #include "core/strings.h"
@@ -24,9 +25,12 @@ struct Entry {
 template <typename S, typename A>
 Entry MakeEntry(std::string name, std::string doc, const core::ParamSpec<S>& spec,
                 const std::vector<core::Preset>& presets) {
+  // the loop's keys (loop_settings.h) are not the agent's
   auto parse = [&spec](const core::Overrides& overrides) {
     S s{};
-    spec.Apply(s, overrides);
+    for (const auto& [k, v] : overrides) {
+      if (!LoopSpec().Has(k)) spec.Set(s, k, v);
+    }
     return s;
   };
   return {std::move(name),
@@ -73,7 +77,12 @@ std::vector<std::string> AlgoNames() {
 
 AlgoDescription DescribeAlgo(const std::string& name) {
   const Entry& e = Find(name);
-  return {e.name, e.doc, e.describe(), *e.presets};
+  std::vector<core::ParamInfo> params = e.describe();
+  for (core::ParamInfo info : LoopSpec().Describe()) {
+    info.doc += " [experiment loop]";
+    params.push_back(std::move(info));
+  }
+  return {e.name, e.doc, std::move(params), *e.presets};
 }
 
 AlgoConfig Resolve(const std::string& algo, const std::string& preset, const std::string& env,
@@ -88,7 +97,13 @@ AlgoConfig Resolve(const std::string& algo, const std::string& preset, const std
   if (!found) core::ThrowUnknown("preset of " + algo, preset, names);
   core::Overrides all = found->For(env, suite);
   all.insert(all.end(), overrides.begin(), overrides.end());
-  return {algo, preset, env, suite, e.resolve(all), found->budget_steps};
+  // the agent's canonical text, then the loop's non-default values
+  LoopSettings loop;
+  for (const auto& [k, v] : all) {
+    if (LoopSpec().Has(k)) LoopSpec().Set(loop, k, v);
+  }
+  return {
+      algo, preset, env, suite, e.resolve(all) + LoopSpec().Canonical(loop), found->budget_steps};
 }
 
 std::unique_ptr<Agent> MakeAgent(const AlgoConfig& config, const core::Spaces& spaces,

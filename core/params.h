@@ -157,10 +157,22 @@ class ParamSpec {
     return out;
   }
   // One "key=value" line per parameter: the canonical text hashed into run ids and stored.
+  // Parameters marked OmitDefault() appear only when they differ from their default, so that
+  // declaring a new parameter leaves every existing run id what it was.
   std::string Canonical(const S& s) const {
+    const S defaults{};
     std::string out;
-    for (const auto& [k, v] : Values(s)) out += k + "=" + v + "\n";
+    for (const auto& e : entries_) {
+      const std::string v = e.get(s);
+      if (e.omit_default && v == e.get(defaults)) continue;
+      out += e.info.name + "=" + v + "\n";
+    }
     return out;
+  }
+  // Marks the parameter declared last: its default value is left out of Canonical().
+  ParamSpec& OmitDefault() {
+    entries_.back().omit_default = true;
+    return *this;
   }
   // The declared table with defaults taken from a default-constructed S.
   std::vector<ParamInfo> Describe() const {
@@ -185,6 +197,7 @@ class ParamSpec {
     ParamInfo info;
     std::function<void(S&, std::string_view, std::string_view)> set;
     std::function<std::string(const S&)> get;
+    bool omit_default = false;
   };
 
   ParamSpec& Add(std::string name, std::string type, std::string range, std::string doc,

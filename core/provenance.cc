@@ -23,7 +23,8 @@ std::string CompilerString() {
 }  // namespace
 
 std::vector<std::pair<std::string, std::string>> Provenance::Items() const {
-  return {{"code_version", code_version},
+  return {{"results_version", std::to_string(results_version)},
+          {"code_version", code_version},
           {"compiler", compiler},
           {"build_flags", build_flags},
           {"mujoco_version", mujoco_version},

@@ -8,7 +8,19 @@
 
 namespace qwr::core {
 
+// The version of what runs compute. Bumped by every change that alters the numbers a run
+// produces for the same settings and seed (and only by those): runs of different results
+// versions are never pooled by reports, and a checkpoint is resumed only by a binary of its
+// own results version. History:
+//   1  runs stored before the constant existed (their provenance has no results_version)
+//   2  fidelity fixes: observation normalizer floor and clip (identity for MinAtar), eviction
+//      before training, xbpeng's action normalization and epoch minibatches in AWR `peng`, raw
+//      actions to the env by default, MinAtar's action injection width 256 without embedding
+//      bias, Freeway's end terminal
+inline constexpr int kResultsVersion = 2;
+
 struct Provenance {
+  int results_version = kResultsVersion;
   std::string code_version;    // git describe of the source tree at configure time
   std::string compiler;        // e.g. "GCC 12.2.0"
   std::string build_flags;     // build type flags and the ISA level

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "core/interrupt.h"
+#include "envs/registry.h"
 
 namespace qwr::harness {
 namespace {
@@ -37,27 +38,39 @@ void Experiment::StartEpisode() {
   episode_length_ = 0;
 }
 
+std::span<const double> Experiment::EnvAction(const core::ActionSpace& space,
+                                              std::span<const double> action,
+                                              std::vector<double>& clipped) const {
+  if (space.discrete() || !options_.loop.clip_actions) return action;
+  for (size_t d = 0; d < action.size(); ++d) {
+    clipped[d] = std::clamp(action[d], space.low[d], space.high[d]);
+  }
+  return clipped;
+}
+
 void Experiment::Collect(int steps, IterationResult& result) {
   const core::ActionSpace& space = env_->spec().action;
-  for (int i = 0; i < steps; ++i) {
+  const bool whole_episodes = options_.loop.collect == algorithms::Collect::kEpisodes;
+  // kSteps: exactly `steps`; kEpisodes: whole episodes until at least `steps` (an episode
+  // left open by an earlier kSteps collection is finished first)
+  for (int i = 0; i < steps || (whole_episodes && episode_open_); ++i) {
     core::ThrowIfStopRequested();
     if (!episode_open_) StartEpisode();
     const std::span<const double> obs = env_->obs();
     agent_->Act(obs, algorithms::ActMode::kExplore, action_, dist_);
-    // the buffer stores the action as sampled; the env receives it clipped to the box
-    for (size_t d = 0; d < action_.size(); ++d) {
-      clipped_[d] =
-          space.discrete() ? action_[d] : std::clamp(action_[d], space.low[d], space.high[d]);
-    }
     scratch_obs_.assign(obs.begin(), obs.end());
-    // the env overwrites its observation when stepping; the buffer needs the one acted on
-    const envs::StepResult step = env_->Step(clipped_);
+    // the env overwrites its observation when stepping; the buffer needs the one acted on.
+    // The buffer stores the action as sampled, whatever the env receives.
+    const envs::StepResult step = env_->Step(EnvAction(space, action_, clipped_));
     ++env_steps_;
     episode_return_ += step.reward;
     ++episode_length_;
-    buffer_.AddStep(scratch_obs_, dist_, action_, step.reward, step.terminated, step.truncated);
+    // trax masks a truncation like a termination (no bootstrap); ours bootstraps it
+    const bool as_terminal = step.truncated && options_.loop.truncation_as_terminal;
+    buffer_.AddStep(scratch_obs_, dist_, action_, step.reward, step.terminated || as_terminal,
+                    step.truncated && !as_terminal);
     if (step.terminated || step.truncated) {
-      if (step.truncated) {
+      if (step.truncated && !as_terminal) {
         // V(s_last) needs μ at the final observation; the deterministic mode consumes no
         // randomness
         agent_->Act(step.obs, algorithms::ActMode::kDeterministic, action_, dist_);
@@ -78,6 +91,7 @@ EvalResult Experiment::Evaluate(int episodes) {
   std::vector<float> dist(dist_.size());
   std::vector<double> clipped(action_.size());
   const core::ActionSpace& space = eval_env_->spec().action;
+  // evaluation passes actions to the env as collection does (clipped or raw)
   for (int e = 0; e < episodes; ++e) {
     core::ThrowIfStopRequested();
     // the same evaluation starts after every iteration: episode e of stream "eval/e"
@@ -86,11 +100,7 @@ EvalResult Experiment::Evaluate(int episodes) {
     double ret = 0;
     while (true) {
       agent_->Act(obs, algorithms::ActMode::kDeterministic, action, dist);
-      for (size_t d = 0; d < action.size(); ++d) {
-        clipped[d] =
-            space.discrete() ? action[d] : std::clamp(action[d], space.low[d], space.high[d]);
-      }
-      const envs::StepResult step = eval_env_->Step(clipped);
+      const envs::StepResult step = eval_env_->Step(EnvAction(space, action, clipped));
       ret += step.reward;
       obs = step.obs;
       if (step.terminated || step.truncated) break;
@@ -114,7 +124,11 @@ IterationResult Experiment::RunIteration() {
   const int steps = static_cast<int>(std::min<int64_t>(agent_->schedule().steps_per_iteration,
                                                        options_.budget_steps - env_steps_));
   auto t0 = std::chrono::steady_clock::now();
+  const int64_t steps_before = env_steps_;
   Collect(steps, result);
+  // training sees at most the capacity: evict before Train (trax actor_critic.py:188-195
+  // trains on the last n_replay_epochs epochs; xbpeng frees space before storing)
+  buffer_.EvictToCapacity();
   result.collect_seconds = Seconds(t0);
 
   t0 = std::chrono::steady_clock::now();
@@ -128,10 +142,30 @@ IterationResult Experiment::RunIteration() {
 
   ++iteration_;
   result.env_steps = env_steps_;
+  // how many of this iteration's training episodes the time limit (the env's cap) truncated
+  int truncated = 0;
+  for (const EpisodeRecord& e : result.episodes) truncated += e.truncated;
+  result.stats.emplace_back("episodes_ended", static_cast<double>(result.episodes.size()));
+  result.stats.emplace_back("episodes_truncated", static_cast<double>(truncated));
+  result.stats.emplace_back("collected_steps", static_cast<double>(env_steps_ - steps_before));
   result.stats.emplace_back("time/collect_seconds", result.collect_seconds);
   result.stats.emplace_back("time/train_seconds", result.train_seconds);
   result.stats.emplace_back("time/eval_seconds", result.eval_seconds);
   return result;
+}
+
+std::unique_ptr<Experiment> BuildExperiment(const algorithms::AlgoConfig& config, uint64_t seed,
+                                            int64_t budget, int eval_episodes) {
+  auto env = envs::MakeEnv(config.env);
+  auto eval_env = envs::MakeEnv(config.env);
+  auto agent = algorithms::MakeAgent(config, env->spec().spaces(), seed);
+  ExperimentOptions options;
+  options.seed = seed;
+  options.budget_steps = budget;
+  options.eval_episodes = eval_episodes;
+  options.loop = algorithms::LoopOf(algorithms::ParseCanonical(config.settings));
+  return std::make_unique<Experiment>(std::move(env), std::move(eval_env), std::move(agent),
+                                      options);
 }
 
 void Experiment::Save(core::Writer& out) const {

@@ -9,6 +9,8 @@
 #include <vector>
 
 #include "algorithms/agent.h"
+#include "algorithms/loop_settings.h"
+#include "algorithms/registry.h"
 #include "algorithms/replay/replay_buffer.h"
 #include "core/rng.h"
 #include "envs/env.h"
@@ -19,6 +21,7 @@ struct ExperimentOptions {
   uint64_t seed = 0;
   int64_t budget_steps = 100000;  // training env steps; evaluation steps do not count
   int eval_episodes = 10;         // deterministic-policy episodes after every iteration
+  algorithms::LoopSettings loop;  // action clipping, collection mode, truncation handling
 };
 
 struct EpisodeRecord {
@@ -69,6 +72,9 @@ class Experiment {
  private:
   void Collect(int steps, IterationResult& result);
   void StartEpisode();
+  // the action the env receives: the sampled one, or clipped to the box
+  std::span<const double> EnvAction(const core::ActionSpace& space, std::span<const double> action,
+                                    std::vector<double>& clipped) const;
 
   std::unique_ptr<envs::Env> env_, eval_env_;
   std::unique_ptr<algorithms::Agent> agent_;
@@ -85,6 +91,11 @@ class Experiment {
   std::vector<double> action_, clipped_, scratch_obs_;
   std::vector<float> dist_;
 };
+
+// The experiment of a resolved configuration: two instances of its env (training, evaluation),
+// its agent, and the loop settings of its canonical text.
+std::unique_ptr<Experiment> BuildExperiment(const algorithms::AlgoConfig& config, uint64_t seed,
+                                            int64_t budget, int eval_episodes);
 
 }  // namespace qwr::harness
 

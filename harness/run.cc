@@ -26,7 +26,8 @@ namespace qwr::harness {
 namespace {
 
 constexpr std::string_view kCheckpointMagic = "qwr-checkpoint";
-constexpr uint64_t kCheckpointFormat = 1;
+// 2: the results version follows the code version
+constexpr uint64_t kCheckpointFormat = 2;
 
 double CpuSeconds() {
   timespec ts{};
@@ -52,15 +53,6 @@ std::string CheckpointPath(const RunOptions& options, const std::string& run_id)
   return (std::filesystem::path(dir) / (run_id + ".ckpt")).string();
 }
 
-std::unique_ptr<Experiment> BuildExperiment(const algorithms::AlgoConfig& config, uint64_t seed,
-                                            int64_t budget, int eval_episodes) {
-  auto env = envs::MakeEnv(config.env);
-  auto eval_env = envs::MakeEnv(config.env);
-  auto agent = algorithms::MakeAgent(config, env->spec().spaces(), seed);
-  return std::make_unique<Experiment>(std::move(env), std::move(eval_env), std::move(agent),
-                                      ExperimentOptions{seed, budget, eval_episodes});
-}
-
 // The checkpoint: a header that ties it to one run and one format, the run's totals, then the
 // whole experiment state.
 void WriteCheckpoint(const std::string& path, const std::string& run_id,
@@ -70,6 +62,7 @@ void WriteCheckpoint(const std::string& path, const std::string& run_id,
   out.U64(kCheckpointFormat);
   out.Str(run_id);
   out.Str(core::VersionString());
+  out.I64(core::kResultsVersion);
   out.F64(wall);
   out.F64(cpu);
   experiment.Save(out);
@@ -88,15 +81,27 @@ void ReadCheckpoint(const std::string& path, const std::string& run_id, Experime
   }
   const uint64_t format = in.U64();
   if (format != kCheckpointFormat) {
-    in.Fail(fmt::format("checkpoint format {} is not this build's format {}", format,
-                        kCheckpointFormat));
+    // format 1 predates the results version: its runs computed results version 1
+    in.Fail(fmt::format("checkpoint format {} is not this build's format {}{}", format,
+                        kCheckpointFormat,
+                        format == 1 ? fmt::format(" (it was written under results version 1, this "
+                                                  "binary computes results version {}; a run is "
+                                                  "resumed only under its own results version)",
+                                                  core::kResultsVersion)
+                                    : ""));
   }
   const std::string id = in.Str();
   if (id != run_id) in.Fail("checkpoint of run " + id + ", not of run " + run_id);
+  // any binary of the same results version may resume: the code version is informational
   const std::string version = in.Str();
-  if (version != core::VersionString()) {
-    in.Fail("checkpoint written by qwr " + version + ", this is " + core::VersionString() +
-            " (resume with the binary that started the run)");
+  const int64_t results_version = in.I64();
+  if (results_version != core::kResultsVersion) {
+    in.Fail(
+        fmt::format("checkpoint written under results version {} (by qwr {}), this binary "
+                    "computes results version {}; a run is resumed only under its own "
+                    "results version: use the binary that started it, or train the new "
+                    "version into another database",
+                    results_version, version, core::kResultsVersion));
   }
   wall = in.F64();
   cpu = in.F64();

@@ -1,10 +1,13 @@
 #include "reports/load.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <set>
 #include <tuple>
 
 #include "core/error.h"
+#include "core/provenance.h"
 #include "core/strings.h"
 
 namespace qwr::reports {
@@ -33,6 +36,16 @@ RunRecord Convert(db::Store& store, const db::RunRecord& in) {
   out.message = in.message;
   out.settings = in.settings;
   out.provenance = SplitProvenance(in.provenance);
+  // runs of another results version never pool with this version's: they form groups of their
+  // own, labelled with their version (runs stored before the version existed are version 1)
+  std::string results_version = "1";
+  for (const auto& [k, v] : out.provenance) {
+    if (k == "results_version") results_version = v;
+  }
+  out.results_version = results_version;
+  if (results_version != std::to_string(core::kResultsVersion)) {
+    out.label = fmt::format("{} [results v{}]", LabelOf(out), results_version);
+  }
   out.wall_seconds = in.wall_seconds;
   out.cpu_seconds = in.cpu_seconds;
   out.budget = in.budget_steps;

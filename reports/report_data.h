@@ -40,6 +40,7 @@ struct RunRecord {
   std::string settings;  // the fully resolved settings as text
   // provenance as name → value, e.g. core::Provenance::Items() ("code_version", "mujoco_version")
   std::vector<std::pair<std::string, std::string>> provenance;
+  std::string results_version;  // core::kResultsVersion of the code that computed the run
   double wall_seconds = 0.0;
   double cpu_seconds = 0.0;
   int64_t budget = 0;                          // env-step budget of the run

@@ -40,7 +40,7 @@ AwrAgent::AwrAgent(const AwrSettings& settings, const core::Spaces& spaces, uint
       scale_(1.0 / (1.0 - settings.gamma)),
       init_rng_(core::Rng::Derive(seed, "init")),
       rng_(core::Rng::Derive(seed, "agent")),
-      normalizer_(spaces.obs_size(), settings.normalizer_samples),
+      normalizer_(spaces, ObsNormOf(settings)),
       actor_(PolicyOf(settings), spaces, init_rng_),
       critic_(MakeBody(spaces.obs_shape, settings.hidden), init_rng_) {
   nn::ConfigureEigenForReproducibility();
@@ -205,6 +205,7 @@ IterationStats AwrAgent::Train(replay::ReplayBuffer& buffer, int iteration) {
                           {"weight_max", w_top},
                           {"weight_clipped_fraction", clipped / na},
                           {"replay_steps", static_cast<double>(buffer.num_steps())}};
+  normalizer_.TakeStats(stats);
   AppendFitStats(stats, buffer, normalizer_, actor_);
   return stats;
 }

@@ -31,6 +31,7 @@ const core::ParamSpec<AwrSettings>& AwrSpec() {
         .IntList("hidden", &S::hidden, 1, 1 << 14, "hidden layer sizes of actor and critic")
         .Int("normalizer_samples", &S::normalizer_samples, 0, 1 << 30,
              "observations fed to the running normalizer before it freezes");
+    DeclareObsNormParams(*s);
     DeclarePolicyParams(*s);
     return s;
   }();

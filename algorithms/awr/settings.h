@@ -32,6 +32,9 @@ struct AwrSettings {
   double action_bound_penalty = 10;       // weight of the penalty on Gaussian means outside the box
   std::vector<int> hidden = {128, 64};    // hidden layers of the actor and critic
   int normalizer_samples = 300000;        // observations fed to the running normalizer, then frozen
+  ObsNorm obs_normalizer = ObsNorm::kAuto;  // running for vectors, none for images (MinAtar)
+  double obs_clip = 10;                     // clip of the normalized observations
+  double obs_std_floor = 0.01;              // lower bound of the normalizer's std (xbpeng)
   // actor parameterization (see policy_settings.h)
   double policy_std = 0.2;                    // action_std (fixed, non-trainable in the reference)
   bool learned_std = false;                   // learn a state-independent log-std instead

@@ -33,7 +33,7 @@ QwrAgent::QwrAgent(const QwrSettings& settings, const core::Spaces& spaces, uint
       scale_(settings.scale_value_targets ? 1.0 / (1.0 - settings.gamma) : 1.0),
       init_rng_(core::Rng::Derive(seed, "init")),
       rng_(core::Rng::Derive(seed, "agent")),
-      normalizer_(spaces.obs_size(), settings.normalizer_samples),
+      normalizer_(spaces, ObsNormOf(settings)),
       actor_(PolicyOf(settings), spaces, init_rng_),
       critic_(MakeQSpec(settings, spaces)),
       target_(MakeQSpec(settings, spaces)),
@@ -253,6 +253,7 @@ IterationStats QwrAgent::Train(replay::ReplayBuffer& buffer, int iteration) {
                           {"weight_max", w_max_},
                           {"weight_clipped_fraction", clipped_ / na},
                           {"replay_steps", static_cast<double>(buffer.num_steps())}};
+  normalizer_.TakeStats(stats);
   AppendFitStats(stats, buffer, normalizer_, actor_);
   return stats;
 }

@@ -42,6 +42,7 @@ const core::ParamSpec<QwrSettings>& QwrSpec() {
              "observations fed to the running normalizer before it freezes")
         .Bool("target_cache", &S::target_cache,
               "compute V_F of each buffer state once per target sync (not in the paper)");
+    DeclareObsNormParams(*s);
     DeclarePolicyParams(*s);
     return s;
   }();

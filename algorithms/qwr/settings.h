@@ -36,7 +36,10 @@ struct QwrSettings {
   bool scale_value_targets = true;       // Q in reward units: network output times 1/(1-gamma)
   std::vector<int> hidden = {256, 256};  // hidden layers of the actor and critic bodies
   int normalizer_samples = 300000;       // observations fed to the running normalizer, then frozen
-  bool target_cache = false;             // compute V_F of buffer states once per target sync
+  ObsNorm obs_normalizer = ObsNorm::kAuto;  // running for vectors, none for images (MinAtar)
+  double obs_clip = 10;                     // clip of the normalized observations
+  double obs_std_floor = 0.01;              // lower bound of the normalizer's std (xbpeng)
+  bool target_cache = false;                // compute V_F of buffer states once per target sync
   // actor parameterization (see policy_settings.h)
   double policy_std = 0.4;                    // Gaussian std, fixed in the paper (trax)
   bool learned_std = false;                   // learn a state-independent log-std instead

@@ -47,14 +47,16 @@ void ReplayBuffer::SetOpenTail(std::span<const double> obs) {
   has_tail_ = true;
 }
 
-void ReplayBuffer::EndIteration() {
-  ++iteration_;
+void ReplayBuffer::EvictToCapacity() {
   // evict whole rows from the front; a final row leaves together with its step row
   int64_t evict = 0;
   if (capacity_.kind == Capacity::Kind::kIterations) {
-    const int oldest_kept = iteration_ - static_cast<int>(capacity_.value);
+    // the current iteration counts as one of the `value` kept (trax actor_critic.py:188-195
+    // trains on epochs -1 .. -n_replay_epochs, the newest included)
+    const int oldest_kept = iteration_ + 1 - static_cast<int>(capacity_.value);
     while (evict < size() && row_iteration_[evict] < oldest_kept) ++evict;
   } else {
+    // at most `value` step rows (xbpeng replay_buffer.py frees space before storing a path)
     int64_t steps = num_steps_;
     while (steps > capacity_.value && evict < size()) {
       steps -= has_action(evict) ? 1 : 0;
@@ -63,6 +65,11 @@ void ReplayBuffer::EndIteration() {
     while (evict < size() && !has_action(evict)) ++evict;
   }
   EvictFront(evict);
+  first_new_row_ = std::max<int64_t>(0, first_new_row_ - evict);
+}
+
+void ReplayBuffer::EndIteration() {
+  ++iteration_;
   first_new_row_ = size();
 }
 

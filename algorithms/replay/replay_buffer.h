@@ -39,7 +39,10 @@ class ReplayBuffer {
   void AddFinal(std::span<const double> obs, std::span<const float> dist);
   // the current observation of the episode still open after collection
   void SetOpenTail(std::span<const double> obs);
-  // closes the current iteration and evicts what the capacity no longer holds
+  // evicts the oldest rows the capacity no longer holds, counting the current iteration's:
+  // called after collection and before training, so that training sees at most the capacity
+  void EvictToCapacity();
+  // closes the current iteration (rows added later belong to the next one)
   void EndIteration();
 
   // rows currently held, oldest first (index 0 .. size()-1)

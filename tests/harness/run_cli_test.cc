@@ -189,7 +189,8 @@ std::string CheckpointOf(const std::string& db, const std::string& run_id) {
 }
 
 // The experiment state of a checkpoint: everything after the header (magic, format, run id,
-// version, wall seconds, CPU seconds), whose length follows from the strings it holds.
+// version, results version, wall seconds, CPU seconds), whose length follows from the strings
+// it holds.
 std::string CheckpointState(const std::string& path) {
   const std::string bytes = core::ReadFile(path);
   core::Reader in(bytes, path);
@@ -197,7 +198,8 @@ std::string CheckpointState(const std::string& path) {
   in.U64();
   const std::string run_id = in.Str();
   const std::string version = in.Str();
-  const size_t header = (8 + magic.size()) + 8 + (8 + run_id.size()) + (8 + version.size()) + 16;
+  const size_t header =
+      (8 + magic.size()) + 8 + (8 + run_id.size()) + (8 + version.size()) + 8 + 16;
   REQUIRE(bytes.size() > header);
   return bytes.substr(header);
 }
@@ -590,7 +592,9 @@ TEST_CASE("A checkpoint of another run or a truncated checkpoint exits 1 and rec
     CHECK(Slurp(CheckpointOf(db, id_b)) == bytes_a);
     CHECK(store.Evals(id_a).size() == 1);
   }
-  SECTION("a checkpoint written by another version or format") {
+  SECTION(
+      "a checkpoint of another results version or format is refused, another code version "
+      "resumes") {
     // the same checkpoint with one header field changed
     const std::string state = CheckpointState(ckpt_a);
     core::Reader in(bytes_a, ckpt_a);
@@ -598,24 +602,33 @@ TEST_CASE("A checkpoint of another run or a truncated checkpoint exits 1 and rec
     const uint64_t format = in.U64();
     const std::string run_id = in.Str();
     const std::string version = in.Str();
+    const int64_t results_version = in.I64();
     const double wall = in.F64(), cpu = in.F64();
-    for (const bool other_version : {true, false}) {
-      INFO((other_version ? "another version" : "another format"));
+    enum Change { kResultsVersion, kFormat, kCodeVersion };
+    for (const Change change : {kResultsVersion, kFormat, kCodeVersion}) {
+      INFO("change " << int(change));
       core::Writer out;
       out.Tag(magic);
-      out.U64(other_version ? format : format + 1);
+      out.U64(change == kFormat ? format + 1 : format);
       out.Str(run_id);
-      out.Str(other_version ? version + "-other" : version);
+      out.Str(change == kCodeVersion ? version + "-other" : version);
+      out.I64(change == kResultsVersion ? results_version + 1 : results_version);
       out.F64(wall);
       out.F64(cpu);
       out.Raw(state.data(), state.size());
       core::WriteFileAtomic(ckpt_a, out.bytes());
       const Outcome again = RunQwr(QwrArgs(db, 1000, /*seed=*/1), dir);
       INFO(again.err);
-      CHECK(again.exit_code == 1);
-      CHECK(again.signal == 0);
-      CHECK(again.err.find(other_version ? version + "-other" : "format") != std::string::npos);
       db::Store store = db::Store::Open(db);
+      CHECK(again.signal == 0);
+      if (change == kCodeVersion) {
+        // the code version is informational: a binary of the same results version resumes
+        CHECK(again.exit_code == 0);
+        CHECK(store.Evals(id_a).size() == 2);
+        continue;
+      }
+      CHECK(again.exit_code == 1);
+      CHECK(again.err.find(change == kFormat ? "format" : "results version") != std::string::npos);
       CHECK(store.Evals(id_a).size() == 1);
       CHECK(Slurp(ckpt_a) == out.bytes());
     }

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/provenance.h"
 #include "db/store.h"
 #include "reports/builder.h"
 #include "tests/reports/test_util.h"
@@ -67,7 +68,9 @@ void AddRun(db::Store& store, const std::string& env, const std::string& label, 
   r.budget_steps = 3000;
   r.sweep = sweep;
   store.UpsertRun(r);
-  store.SetProvenance(r.run_id, "code_version=abc123\nflags=-O2 -DX=1\n\ncpu_model=TestCPU\n");
+  store.SetProvenance(r.run_id,
+                      "results_version=" + std::to_string(core::kResultsVersion) +
+                          "\ncode_version=abc123\nflags=-O2 -DX=1\n\ncpu_model=TestCPU\n");
   store.SetStatus(r.run_id, db::RunStatus::kRunning);
   for (size_t i = 0; i < returns.size(); ++i) {
     db::IterationRecord it;
@@ -156,8 +159,12 @@ TEST_CASE("The loader maps every stored field of a run") {
   CHECK(maze->wall_seconds == 31.0);
   CHECK(maze->cpu_seconds == 24.0);
   const std::vector<std::pair<std::string, std::string>> provenance = {
-      {"code_version", "abc123"}, {"flags", "-O2 -DX=1"}, {"cpu_model", "TestCPU"}};
+      {"results_version", std::to_string(core::kResultsVersion)},
+      {"code_version", "abc123"},
+      {"flags", "-O2 -DX=1"},
+      {"cpu_model", "TestCPU"}};
   CHECK(maze->provenance == provenance);
+  CHECK(maze->results_version == std::to_string(core::kResultsVersion));
   REQUIRE(maze->evals.size() == 3);
   CHECK(maze->evals[1].env_steps == 2000);
   CHECK(maze->evals[1].mean_return == 18.0);
@@ -288,6 +295,22 @@ TEST_CASE("qwr report writes the report and exits 1 or 2 with a clear message ot
   CHECK(Qwr("--db " + empty.string() + " --out " + empty_out, dir) == 1);
   CHECK(ReadAll(dir / "stderr").find("warning: no runs to report") != std::string::npos);
   CHECK(ReadAll(fs::path(empty_out) / "index.html").find("Nothing to report") != std::string::npos);
+}
+
+TEST_CASE("Runs of another results version form groups of their own, labelled by version") {
+  const fs::path dir = TempDir("load_versions");
+  fs::create_directories(dir);
+  db::Store store = db::Store::Open((dir / "versions.sqlite").string());
+  AddRun(store, "Ring", "QWR-LSE", 0, {1, 2, 3}, db::RunStatus::kDone, "v");
+  AddRun(store, "Ring", "QWR-LSE", 1, {1, 2, 4}, db::RunStatus::kDone, "v");
+  // stored before the results version existed: no results_version in its provenance
+  store.SetProvenance("Ring-QWR-LSE-1", "code_version=old\n");
+  const ReportData data = LoadReportData(store, std::nullopt);
+  REQUIRE(data.runs.size() == 2);
+  std::map<std::string, std::string> labels;
+  for (const RunRecord& r : data.runs) labels[r.run_id] = r.label;
+  CHECK(labels["Ring-QWR-LSE-0"] == "QWR-LSE");
+  CHECK(labels["Ring-QWR-LSE-1"] == "QWR-LSE [results v1]");
 }
 
 }  // namespace

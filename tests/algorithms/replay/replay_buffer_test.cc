@@ -1,5 +1,6 @@
 #include "algorithms/replay/replay_buffer.h"
 
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <map>
 
@@ -65,29 +66,55 @@ TEST_CASE("ReplayBuffer samples valid slice starts uniformly") {
   for (int64_t row : {0, 1, 3}) CHECK(std::abs(counts[row] - kDraws / 3) < 5 * 94);
 }
 
-TEST_CASE("ReplayBuffer keeps the last n iterations") {
+TEST_CASE("ReplayBuffer keeps the last n iterations, the one just collected included") {
   ReplayBuffer b(1, 1, 2, {Capacity::Kind::kIterations, 2});
   for (int it = 0; it < 4; ++it) {
     for (int i = 0; i < 3; ++i) Step(b, it * 10 + i);
+    // what training sees: iterations it-1 and it, as trax's epochs -1 and -2
+    b.EvictToCapacity();
+    CHECK(b.num_steps() == (it == 0 ? 3 : 6));
+    CHECK(b.obs(0)[0] == (it == 0 ? 0.0f : (it - 1) * 10.0f));
+    CHECK(b.first_row_of_iteration() == (it == 0 ? 0 : 3));
     b.EndIteration();
   }
-  CHECK(b.size() == 6);
-  CHECK(b.obs(0)[0] == 20.0f);
-  CHECK(b.num_steps() == 6);
   CHECK(b.first_row_of_iteration() == 6);
+}
+
+TEST_CASE("ReplayBuffer with 50 iterations of 1000 steps trains on 50,000 steps, not 51,000") {
+  ReplayBuffer b(1, 1, 2, {Capacity::Kind::kIterations, 50});
+  for (int it = 0; it < 60; ++it) {
+    for (int i = 0; i < 1000; ++i) Step(b, it);
+    b.EvictToCapacity();
+    CHECK(b.num_steps() == std::min(it + 1, 50) * 1000);
+    b.EndIteration();
+  }
 }
 
 TEST_CASE("ReplayBuffer keeps the last n steps, evicting final rows with their episodes") {
   ReplayBuffer b(1, 1, 2, {Capacity::Kind::kSteps, 4});
   Step(b, 0), Step(b, 1, false, true), Final(b, 2), Step(b, 3), Step(b, 4), Step(b, 5);
-  b.EndIteration();
+  b.EvictToCapacity();
   // 5 steps held, capacity 4: row 0 goes; then 1 step row + final
   CHECK(b.num_steps() == 4);
   CHECK(b.obs(0)[0] == 1.0f);
-  Step(b, 6);
+  CHECK(b.first_row_of_iteration() == 0);
   b.EndIteration();
+  Step(b, 6);
+  b.EvictToCapacity();
   CHECK(b.num_steps() == 4);
   CHECK(b.obs(0)[0] == 3.0f);  // the final row left with its step
+  CHECK(b.first_row_of_iteration() == 3);
+  b.EndIteration();
+}
+
+TEST_CASE("ReplayBuffer with a 50,000-step FIFO trains on at most 50,000 steps (xbpeng)") {
+  ReplayBuffer b(1, 1, 2, {Capacity::Kind::kSteps, 50000});
+  for (int it = 0; it < 30; ++it) {
+    for (int i = 0; i < 2048; ++i) Step(b, it);
+    b.EvictToCapacity();
+    CHECK(b.num_steps() == std::min<int64_t>((it + 1) * 2048, 50000));
+    b.EndIteration();
+  }
 }
 
 TEST_CASE("ReplayBuffer save and load round-trip every field") {

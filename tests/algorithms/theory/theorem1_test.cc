@@ -121,7 +121,7 @@ TEST_CASE("QWR's actor update with the true Q picks the better action where the 
   policy.fourier_bandwidth = 10;
   core::Rng init_rng(/*seed=*/3), rng(/*seed=*/4);
   Actor actor(policy, DiscreteSpaces(), init_rng);
-  ObsNormalizer normalizer(kObs, s.normalizer_samples);
+  ObsNormalizer normalizer(DiscreteSpaces(), ObsNormOf(s));
   normalizer.Update(p.buffer);
   const std::vector<int64_t> rows = AllRows();
   Matf obs(kObs, kStates), actions(1, 2 * kStates), mu(1, 2 * kStates), q(1, 2 * kStates);

@@ -198,7 +198,7 @@ TEST_CASE("QWR's actor update reaches the same optimum when no state repeats") {
   const core::Spaces spaces = {{kObs}, core::ActionSpace::Discrete(kA)};
   core::Rng init_rng(/*seed=*/13);
   Actor actor(policy, spaces, init_rng);
-  ObsNormalizer normalizer(kObs, s.normalizer_samples);
+  ObsNormalizer normalizer(spaces, ObsNormOf(s));
   normalizer.Update(buffer);
   std::vector<int64_t> rows(kUnique);
   for (int i = 0; i < kUnique; ++i) rows[i] = i;

@@ -62,7 +62,9 @@ void ObsNormalizer::Update(const replay::ReplayBuffer& buffer) {
 
 void ObsNormalizer::Normalize(const float* x, float* out, bool record) const {
   const int n = static_cast<int>(mean_.size());
-  const float clip = static_cast<float>(settings_.clip);
+  // the clip applies to normalized values: not to raw ones (identity, or no statistics yet)
+  const bool normalized = !identity_ && stats_.count() > 0;
+  const float clip = normalized ? static_cast<float>(settings_.clip) : 0.0f;
   float top = 0;
   int64_t clipped = 0;
   for (int i = 0; i < n; ++i) {
@@ -87,9 +89,9 @@ void ObsNormalizer::Batch(const replay::ReplayBuffer& buffer, std::span<const in
   for (size_t b = 0; b < rows.size(); ++b) Normalize(buffer.obs(rows[b]), &out(0, b), record);
 }
 
-void ObsNormalizer::One(std::span<const double> obs, Eigen::Ref<Matf> out) const {
+void ObsNormalizer::One(std::span<const double> obs, Eigen::Ref<Matf> out, bool record) const {
   std::transform(obs.begin(), obs.end(), one_.begin(), [](double v) { return float(v); });
-  Normalize(one_.data(), &out(0, 0), /*record=*/false);
+  Normalize(one_.data(), &out(0, 0), record);
 }
 
 void ObsNormalizer::TakeStats(IterationStats& stats) {
@@ -160,6 +162,16 @@ Actor::Actor(const PolicySettings& settings, const core::Spaces& spaces, core::R
       dist_size_(discrete_ ? spaces.action.n
                            : (settings.learned_std ? 2 : 1) * spaces.action.size()),
       policy_(MakePolicySpec(settings, spaces)) {
+  // box-normalized actions: a = mid + half · u for the Gaussian's u (identity when off)
+  normalize_actions_ = settings_.normalize_actions && !discrete_;
+  a_mid_ = Eigen::VectorXf::Zero(action_rows_);
+  a_half_ = Eigen::VectorXf::Ones(action_rows_);
+  if (normalize_actions_) {
+    for (int d = 0; d < action_rows_; ++d) {
+      a_mid_[d] = static_cast<float>(0.5 * (space_.high[d] + space_.low[d]));
+      a_half_[d] = static_cast<float>(0.5 * (space_.high[d] - space_.low[d]));
+    }
+  }
   if (settings_.arch == PolicyArch::kFourier) {
     // fixed random features: W ~ N(0, bandwidth²), b ~ U(0, 2π)
     const int f = settings_.fourier_features, d = spaces.obs_size();
@@ -212,10 +224,20 @@ void Actor::Act(const Eigen::Ref<const Matf>& obs_norm, ActMode mode, core::Rng&
     dist[d] = out(d, 0);
     if (settings_.learned_std) dist[a + d] = policy_.log_std()[d];
     const double mean = out(d, 0);
-    action[d] = mode == ActMode::kDeterministic
-                    ? mean
-                    : mean + std::exp(double(policy_.log_std()[d])) * rng.Normal();
+    const double u = mode == ActMode::kDeterministic
+                         ? mean
+                         : mean + std::exp(double(policy_.log_std()[d])) * rng.Normal();
+    action[d] = a_mid_[d] + a_half_[d] * u;
   }
+}
+
+const Matf& Actor::PolicyUnits(const Eigen::Ref<const Matf>& actions) {
+  policy_actions_ = actions;
+  if (normalize_actions_) {
+    policy_actions_ =
+        ((policy_actions_.colwise() - a_mid_).array().colwise() / a_half_.array()).matrix();
+  }
+  return policy_actions_;
 }
 
 void Actor::SampleFromStored(const replay::ReplayBuffer& buffer, std::span<const int64_t> rows,
@@ -242,7 +264,8 @@ void Actor::SampleFromStored(const replay::ReplayBuffer& buffer, std::span<const
     for (int j = 0; j < n; ++j) {
       for (int d = 0; d < action_rows_; ++d) {
         const double log_std = settings_.learned_std ? mu[action_rows_ + d] : fixed_log_std;
-        out(d, col + j) = static_cast<float>(mu[d] + std::exp(log_std) * rng.Normal());
+        const double u = mu[d] + std::exp(log_std) * rng.Normal();
+        out(d, col + j) = static_cast<float>(a_mid_[d] + a_half_[d] * u);
       }
       mu_probs(0, col + j) = 1.0f / n;
     }
@@ -253,6 +276,8 @@ double Actor::Step(const Eigen::Ref<const Matf>& obs_norm, const Eigen::Ref<cons
                    int n, const Eigen::Ref<const Matf>& coeffs, Optimizer& optimizer,
                    double mean_penalty) {
   const Matf& out = policy_.Forward(Features(obs_norm));
+  // buffer and sampled actions are in env units; the Gaussian may live in normalized ones
+  const Matf& policy_actions = PolicyUnits(actions);
   const Eigen::Index batch = out.cols(), rows = out.rows();
   // each state's distribution parameters, repeated for its n actions
   expanded_.resize(rows, batch * n);
@@ -262,13 +287,13 @@ double Actor::Step(const Eigen::Ref<const Matf>& obs_norm, const Eigen::Ref<cons
   dexp_.resize(rows, batch * n);
   logp_.resize(1, batch * n);
   if (discrete_) {
-    nn::Categorical<float>::LogProb(expanded_, actions, logp_);
-    nn::Categorical<float>::LogProbGrad(expanded_, actions, coeffs, dexp_);
+    nn::Categorical<float>::LogProb(expanded_, policy_actions, logp_);
+    nn::Categorical<float>::LogProbGrad(expanded_, policy_actions, coeffs, dexp_);
   } else {
-    nn::DiagGaussian<float>::LogProb(expanded_, policy_.log_std(), actions, logp_);
+    nn::DiagGaussian<float>::LogProb(expanded_, policy_.log_std(), policy_actions, logp_);
     dlog_std_.resize(rows);
-    nn::DiagGaussian<float>::LogProbGrad(expanded_, policy_.log_std(), actions, coeffs, dexp_,
-                                         dlog_std_);
+    nn::DiagGaussian<float>::LogProbGrad(expanded_, policy_.log_std(), policy_actions, coeffs,
+                                         dexp_, dlog_std_);
     if (settings_.learned_std) policy_.mutable_dlog_std() = -dlog_std_ / float(batch);
   }
   double loss = -coeffs.cwiseProduct(logp_).sum() / double(batch);
@@ -278,12 +303,14 @@ double Actor::Step(const Eigen::Ref<const Matf>& obs_norm, const Eigen::Ref<cons
     grad_out_.col(i) = -dexp_.middleCols(i * n, n).rowwise().sum() / float(batch);
   }
   if (mean_penalty > 0 && !discrete_) {
-    // AWR's action-bound penalty: 0.5 Σ violation² of the mean outside the box, batch mean
+    // AWR's action-bound penalty: 0.5 Σ violation² of the mean outside the box (in normalized
+    // units [-1, 1] when the actions are normalized, xbpeng awr_agent.py:168), batch mean
     for (Eigen::Index i = 0; i < batch; ++i) {
       for (Eigen::Index d = 0; d < rows; ++d) {
         const double m = out(d, i);
-        const double v =
-            m > space_.high[d] ? m - space_.high[d] : (m < space_.low[d] ? m - space_.low[d] : 0.0);
+        const double high = normalize_actions_ ? 1.0 : space_.high[d];
+        const double low = normalize_actions_ ? -1.0 : space_.low[d];
+        const double v = m > high ? m - high : (m < low ? m - low : 0.0);
         loss += mean_penalty * 0.5 * v * v / double(batch);
         grad_out_(d, i) += static_cast<float>(mean_penalty * v / double(batch));
       }
@@ -311,7 +338,7 @@ Actor::BufferFit Actor::FitOnBuffer(const replay::ReplayBuffer& buffer,
     fit.agreement = (mode.array() == actions.array()).cast<double>().mean();
     fit.entropy = entropy.cast<double>().mean();
   } else {
-    nn::DiagGaussian<float>::LogProb(out, policy_.log_std(), actions, logp);
+    nn::DiagGaussian<float>::LogProb(out, policy_.log_std(), PolicyUnits(actions), logp);
     fit.agreement = std::nan("");
     fit.entropy = nn::DiagGaussian<float>::Entropy(policy_.log_std());
   }

@@ -36,18 +36,20 @@ class ObsNormalizer {
   // (diagnostics pass record = false: they stay out of TakeStats)
   void Batch(const replay::ReplayBuffer& buffer, std::span<const int64_t> rows,
              Eigen::Ref<Matf> out, bool record = true) const;
-  void One(std::span<const double> obs, Eigen::Ref<Matf> out) const;
+  // one observation; `record` (the exploring policy's inputs) enters the statistics
+  void One(std::span<const double> obs, Eigen::Ref<Matf> out, bool record = false) const;
   void Save(core::Writer& out) const;
   void Load(core::Reader& in);
 
   bool identity() const { return identity_; }
   // appends obs_norm_abs_max (the largest |normalized input| before the clip) and
-  // obs_clipped_fraction over the training inputs (Batch) since the last call, then resets them
+  // obs_clipped_fraction over the inputs since the last call (training batches and the
+  // exploring policy's observations), then resets them
   void TakeStats(IterationStats& stats);
 
  private:
   void Refresh();
-  // normalizes and clips one observation; training inputs (`record`) enter the statistics
+  // normalizes and clips one observation; `record` enters it into the statistics
   void Normalize(const float* x, float* out, bool record) const;
   ObsNormSettings settings_;
   bool identity_;
@@ -87,9 +89,9 @@ class Actor {
   void Act(const Eigen::Ref<const Matf>& obs_norm, ActMode mode, core::Rng& rng,
            std::span<double> action, std::span<float> dist);
 
-  // n actions per row drawn from the stored μ of `rows` into `out` (action_rows × rows·n,
-  // sample j of row i in column i·n + j). With `enumerate` (discrete, n = |A|) the actions are
-  // 0..|A|-1 and `mu_probs` (1 × rows·n) receives μ(a); otherwise it is filled with 1/n.
+  // n actions per row drawn from the stored μ of `rows` into `out` (in env units; action_rows ×
+  // rows·n, sample j of row i in column i·n + j). With `enumerate` (discrete, n = |A|) the actions
+  // are 0..|A|-1 and `mu_probs` (1 × rows·n) receives μ(a); otherwise it is filled with 1/n.
   void SampleFromStored(const replay::ReplayBuffer& buffer, std::span<const int64_t> rows, int n,
                         bool enumerate, core::Rng& rng, Eigen::Ref<Matf> out,
                         Eigen::Ref<Matf> mu_probs) const;
@@ -119,16 +121,20 @@ class Actor {
  private:
   // policy input of normalized observations: themselves, or sqrt(2/F) cos(W x + b)
   const Matf& Features(const Eigen::Ref<const Matf>& obs_norm);
+  // env-unit actions in the Gaussian's units ((a - mid) / half-range when normalizing)
+  const Matf& PolicyUnits(const Eigen::Ref<const Matf>& actions);
 
   PolicySettings settings_;
   core::ActionSpace space_;
   bool discrete_;
   int action_rows_, dist_size_;
+  bool normalize_actions_ = false;
+  Eigen::VectorXf a_mid_, a_half_;  // a = mid + half · u (0 and 1 when not normalizing)
   Matf fourier_w_;
   Eigen::VectorXf fourier_b_;
   nn::PolicyNetwork<float> policy_;
   // workspaces
-  Matf features_, expanded_, grad_out_, dexp_, logp_;
+  Matf features_, expanded_, grad_out_, dexp_, logp_, policy_actions_;
   Eigen::VectorXf dlog_std_;
   mutable std::vector<double> probs_;  // softmax scratch (sized once)
 };

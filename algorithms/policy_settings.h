@@ -19,6 +19,9 @@ struct PolicySettings {
   PolicyArch arch = PolicyArch::kMlp;    // mlp, or fourier: cos(W x + b) features + linear head
   int fourier_features = 1024;           // number of random Fourier features
   double fourier_bandwidth = 10.0;       // std of W: large memorizes states, small is smooth
+  // the Gaussian lives in box-normalized units (a - mid) / half-range: xbpeng's action
+  // normalizer (rl_agent.py:214-228), so std and the bound penalty are in those units
+  bool normalize_actions = false;
 };
 
 // The policy parameters every agent's settings struct S declares under the same names
@@ -32,7 +35,10 @@ void DeclarePolicyParams(core::ParamSpec<S>& spec) {
             "policy network: MLP, or random Fourier features with a linear head")
       .Int("fourier_features", &S::fourier_features, 1, 1 << 16, "random Fourier features")
       .Double("fourier_bandwidth", &S::fourier_bandwidth, 0, 1e6,
-              "std of the Fourier projection (on normalized observations)");
+              "std of the Fourier projection (on normalized observations)")
+      .Bool("normalize_actions", &S::normalize_actions,
+            "Gaussian in box-normalized action units (a - mid) / half-range (xbpeng)")
+      .OmitDefault();
 }
 
 // How observations are normalized before the networks (ObsNormalizer in actor.h).
@@ -72,8 +78,8 @@ ObsNormSettings ObsNormOf(const S& s) {
 
 template <typename S>
 PolicySettings PolicyOf(const S& s) {
-  return {s.hidden,      s.policy_std,       s.learned_std,
-          s.policy_arch, s.fourier_features, s.fourier_bandwidth};
+  return {s.hidden,           s.policy_std,        s.learned_std,      s.policy_arch,
+          s.fourier_features, s.fourier_bandwidth, s.normalize_actions};
 }
 
 }  // namespace qwr::algorithms

@@ -41,8 +41,10 @@ class Env {
 
   // Starts an episode; returns the first observation.
   std::span<const double> Reset(uint64_t seed);
-  // One step with an action inside the action space (the caller clips; a discrete action is
-  // one double holding the index). Stepping after the episode ended is a logic error.
+  // One step (a discrete action is one double holding the index). A continuous action may lie
+  // outside the box: the loop passes the raw sample by default, as trax and xbpeng do, so every
+  // env charges its costs on the action given and clamps what it applies (MuJoCo clamps ctrl
+  // to ctrlrange). Stepping after the episode ended is a logic error.
   StepResult Step(std::span<const double> action);
 
   // Exact mid-episode state, so that a resumed run continues bit for bit.

@@ -42,11 +42,13 @@ struct ReportOptions {
   int profile_reps = 2000;      // performance profiles and probability of improvement
   int comparison_reps = 2000;   // per-env CIs of means and of differences, curve bands
   double confidence = 0.95;
-  int curve_points = 60;                               // points of the common step / wall-time grid
-  int profile_points = 41;                             // points of the tau grid
-  std::vector<int64_t> extra_steps;                    // final-score tables also at these env steps
-  std::string reference_path;                          // empty: DefaultReferencePath()
-  std::map<std::string, std::string> paper_algorithm;  // label → reference algorithm name
+  int curve_points = 60;             // points of the common step / wall-time grid
+  int profile_points = 41;           // points of the tau grid
+  std::vector<int64_t> extra_steps;  // final-score tables also at these env steps
+  std::string reference_path;        // empty: DefaultReferencePath()
+  // label → reference algorithm name (labels without an entry are looked up as they are): the
+  // paper's AWR row stands beside each of the three AWR labels of sweeps/paper-mujoco.toml
+  std::map<std::string, std::string> paper_algorithm = {{"AWR-trax", "AWR"}, {"AWR-Peng", "AWR"}};
   std::string random_label = "Random";
   std::string behaviour_label = "Behaviour";
   std::string degenerate_env_prefix = "Chain";  // toy envs of the state-determines-action section

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "algorithms/replay/td_lambda.h"
 #include "core/hash.h"
 #include "core/interrupt.h"
 
@@ -53,7 +54,21 @@ AwrAgent::AwrAgent(const AwrSettings& settings, const core::Spaces& spaces, uint
     critic_opt_ =
         algorithms::Optimizer::Sgd(critic_.Params(), s_.critic_lr, s_.momentum, s_.grad_clip);
   }
-  const int b = s_.batch_size;
+  const int b = s_.batch_size, t = s_.margin;
+  if (s_.variant == Variant::kTrax) {
+    // the target network starts as a copy of the critic (its own init draws are discarded)
+    core::Rng unused(/*seed=*/0);
+    target_ = std::make_unique<ValueNetwork>(MakeBody(spaces.obs_shape, settings.hidden), unused);
+    nn::CopyParamValues(critic_.Params(), target_->Params());
+    next_rows_.resize(b * t);
+    lengths_.resize(b);
+    targets_.resize(b);
+    v_next_.resize(b * t);
+    slice_rewards_.resize(t);
+    slice_terminated_ = std::make_unique<bool[]>(t);
+    next_obs_.resize(spaces.obs_size(), b * t);
+  }
+  adv_.resize(b);
   rows_.resize(b);
   obs_.resize(spaces.obs_size(), b);
   actions_.resize(actor_.action_rows(), b);
@@ -63,12 +78,15 @@ AwrAgent::AwrAgent(const AwrSettings& settings, const core::Spaces& spaces, uint
 }
 
 DataSchedule AwrAgent::schedule() const {
+  if (s_.replay_iterations > 0) {
+    return {s_.steps_per_iteration, {replay::Capacity::Kind::kIterations, s_.replay_iterations}};
+  }
   return {s_.steps_per_iteration, {replay::Capacity::Kind::kSteps, s_.replay_steps}};
 }
 
 void AwrAgent::Act(std::span<const double> obs, ActMode mode, std::span<double> action,
                    std::span<float> dist_params) {
-  normalizer_.One(obs, act_obs_);
+  normalizer_.One(obs, act_obs_, /*record=*/mode == ActMode::kExplore);
   actor_.Act(act_obs_, mode, rng_, action, dist_params);
 }
 
@@ -122,15 +140,36 @@ void AwrAgent::ComputeReturns(const replay::ReplayBuffer& buffer) {
 double AwrAgent::ActorStepOn(const replay::ReplayBuffer& buffer, std::span<const int64_t> rows,
                              std::span<const double> normalized_advantages) {
   const int b = static_cast<int>(rows.size());
-  Matf obs(spaces_.obs_size(), b), actions(actor_.action_rows(), b), coeffs(1, b);
-  normalizer_.Batch(buffer, rows, obs);
+  // the workspaces hold batch_size columns; other batch sizes (tests) get their own
+  if (b != obs_.cols()) {
+    obs_.resize(spaces_.obs_size(), b);
+    actions_.resize(actor_.action_rows(), b);
+    coeffs_.resize(1, b);
+  }
+  normalizer_.Batch(buffer, rows, obs_);
   for (int i = 0; i < b; ++i) {
-    for (int d = 0; d < actions.rows(); ++d) actions(d, i) = buffer.action(rows[i])[d];
+    for (int d = 0; d < actions_.rows(); ++d) actions_(d, i) = buffer.action(rows[i])[d];
     // w = min(exp(adv / β), weight_clip); the loss is -mean(w log π(a|s)) on buffer actions
-    coeffs(0, i) =
+    coeffs_(0, i) =
         static_cast<float>(std::min(std::exp(normalized_advantages[i] / s_.beta), s_.weight_clip));
   }
-  return actor_.Step(obs, actions, /*n=*/1, coeffs, actor_opt_, s_.action_bound_penalty);
+  return actor_.Step(obs_, actions_, /*n=*/1, coeffs_, actor_opt_, s_.action_bound_penalty);
+}
+
+void AwrAgent::CollectEpochRows(const replay::ReplayBuffer& buffer, int horizon) {
+  std::vector<int64_t>& rows = epochs_.mutable_rows();
+  rows.clear();
+  for (int64_t r = 0; r < buffer.size(); ++r) {
+    if (buffer.SliceLength(r, horizon) > 0) rows.push_back(r);
+  }
+}
+
+void AwrAgent::SampleRows(const replay::ReplayBuffer& buffer, int step, int horizon) {
+  if (s_.shuffled_epochs) {
+    epochs_.Fill(step, rng_, rows_);
+    return;
+  }
+  for (int64_t& row : rows_) row = buffer.SampleStart(rng_, horizon);
 }
 
 IterationStats AwrAgent::Train(replay::ReplayBuffer& buffer, int iteration) {
@@ -139,8 +178,18 @@ IterationStats AwrAgent::Train(replay::ReplayBuffer& buffer, int iteration) {
   for (int64_t r = buffer.first_row_of_iteration(); r < buffer.size(); ++r) {
     new_samples += buffer.has_action(r);
   }
+  IterationStats stats = s_.variant == Variant::kTrax ? TrainTrax(buffer, new_samples)
+                                                      : TrainXbpeng(buffer, new_samples);
+  stats.emplace_back("replay_steps", static_cast<double>(buffer.num_steps()));
+  normalizer_.TakeStats(stats);
+  AppendFitStats(stats, buffer, normalizer_, actor_);
+  return stats;
+}
+
+IterationStats AwrAgent::TrainXbpeng(const replay::ReplayBuffer& buffer, int64_t new_samples) {
   const int b = s_.batch_size;
   const float inv_scale = static_cast<float>(1.0 / scale_);
+  if (s_.shuffled_epochs) CollectEpochRows(buffer, /*horizon=*/1);
 
   // critic: regression on returns computed once with the current V and held fixed
   ComputeReturns(buffer);
@@ -148,7 +197,7 @@ IterationStats AwrAgent::Train(replay::ReplayBuffer& buffer, int iteration) {
   const int critic_steps = ScaledSteps(s_.critic_steps, new_samples);
   for (int step = 0; step < critic_steps; ++step) {
     core::ThrowIfStopRequested();
-    for (int i = 0; i < b; ++i) rows_[i] = buffer.SampleStart(rng_, 1);
+    SampleRows(buffer, step, /*horizon=*/1);
     normalizer_.Batch(buffer, rows_, obs_);
     const Matf& v = critic_.Forward(obs_);
     double loss = 0;
@@ -181,33 +230,118 @@ IterationStats AwrAgent::Train(replay::ReplayBuffer& buffer, int iteration) {
   // actor: weighted maximum likelihood of the buffer actions
   double actor_loss = 0, w_sum = 0, w_top = 0, clipped = 0;
   const int actor_steps = ScaledSteps(s_.actor_steps, new_samples);
-  std::vector<double> adv(b);
   for (int step = 0; step < actor_steps; ++step) {
     core::ThrowIfStopRequested();
+    SampleRows(buffer, step, /*horizon=*/1);
     for (int i = 0; i < b; ++i) {
-      rows_[i] = buffer.SampleStart(rng_, 1);
-      adv[i] = advantages_[rows_[i]];
-      const double w = std::exp(adv[i] / s_.beta);
+      adv_[i] = advantages_[rows_[i]];
+      const double w = std::exp(adv_[i] / s_.beta);
       w_sum += std::min(w, s_.weight_clip);
       w_top = std::max(w_top, std::min(w, s_.weight_clip));
       clipped += w > s_.weight_clip;
     }
-    actor_loss += ActorStepOn(buffer, rows_, adv);
+    actor_loss += ActorStepOn(buffer, rows_, adv_);
   }
   const double na = std::max(1, actor_steps) * double(b);
+  return {{"critic_loss", critic_loss / std::max(1, critic_steps)},
+          {"actor_loss", actor_loss / std::max(1, actor_steps)},
+          {"mean_q", mean_v / std::max(1.0, count)},
+          {"mean_target", mean_target},
+          {"advantage_std", std},
+          {"weight_mean", w_sum / na},
+          {"weight_max", w_top},
+          {"weight_clipped_fraction", clipped / na}};
+}
 
-  IterationStats stats = {{"critic_loss", critic_loss / std::max(1, critic_steps)},
-                          {"actor_loss", actor_loss / std::max(1, actor_steps)},
-                          {"mean_q", mean_v / std::max(1.0, count)},
-                          {"mean_target", mean_target},
-                          {"advantage_std", std},
-                          {"weight_mean", w_sum / na},
-                          {"weight_max", w_top},
-                          {"weight_clipped_fraction", clipped / na},
-                          {"replay_steps", static_cast<double>(buffer.num_steps())}};
-  normalizer_.TakeStats(stats);
-  AppendFitStats(stats, buffer, normalizer_, actor_);
-  return stats;
+void AwrAgent::SliceTargets(const replay::ReplayBuffer& buffer) {
+  const int b = s_.batch_size, t = s_.margin;
+  for (int i = 0; i < b; ++i) {
+    lengths_[i] = buffer.SliceLength(rows_[i], t);
+    // slot k holds s_{k+1}; slots past an episode end repeat the last real next state
+    for (int k = 0; k < t; ++k) next_rows_[i * t + k] = rows_[i] + std::min(k, lengths_[i] - 1) + 1;
+  }
+  normalizer_.Batch(buffer, next_rows_, next_obs_);
+  const Matf& v = target_->Forward(next_obs_);
+  for (int slot = 0; slot < b * t; ++slot) v_next_[slot] = static_cast<float>(v(0, slot) * scale_);
+  for (int i = 0; i < b; ++i) {
+    for (int k = 0; k < lengths_[i]; ++k) {
+      slice_rewards_[k] = buffer.reward(rows_[i] + k);
+      slice_terminated_[k] = buffer.terminated(rows_[i] + k);
+    }
+    // trax advantages.py td_lambda over the slice (our truncations bootstrap; see td_lambda.h)
+    targets_[i] = replay::TdLambdaTarget<float>(
+        lengths_[i], slice_rewards_.data(), slice_terminated_.get(), &v_next_[i * t],
+        static_cast<float>(s_.gamma), static_cast<float>(s_.td_lambda));
+  }
+}
+
+IterationStats AwrAgent::TrainTrax(const replay::ReplayBuffer& buffer, int64_t new_samples) {
+  const int b = s_.batch_size, t = s_.margin;
+  const float inv_scale = static_cast<float>(1.0 / scale_);
+  if (s_.shuffled_epochs) CollectEpochRows(buffer, t);
+
+  // critic: TD(λ) regression toward the target network's slice targets, the target synced
+  // every update_frequency steps (value_evals_per_epoch, actor_critic.py:346-375)
+  double critic_loss = 0, mean_target = 0, mean_v = 0;
+  const int critic_steps = ScaledSteps(s_.critic_steps, new_samples);
+  for (int step = 0; step < critic_steps; ++step) {
+    core::ThrowIfStopRequested();
+    if (step % s_.update_frequency == 0) nn::CopyParamValues(critic_.Params(), target_->Params());
+    SampleRows(buffer, step, t);
+    SliceTargets(buffer);
+    normalizer_.Batch(buffer, rows_, obs_);
+    const Matf& v = critic_.Forward(obs_);
+    double loss = 0;
+    for (int i = 0; i < b; ++i) {
+      // trax's value loss: mean squared error in network units (targets / value scale)
+      const float err = v(0, i) - targets_[i] * inv_scale;
+      loss += double(err) * err;
+      dv_(0, i) = 2.0f * err / float(b);
+      mean_target += targets_[i] / (double(b) * critic_steps);
+      mean_v += v(0, i) * scale_ / (double(b) * critic_steps);
+    }
+    critic_.Backward(obs_, dv_);
+    critic_opt_.Step();
+    critic_loss += loss / b;
+  }
+  // the policy's values come from the synced network (actor_critic.py:386-388)
+  nn::CopyParamValues(critic_.Params(), target_->Params());
+
+  // actor: advantages = slice TD(λ) return − V(s), normalized per batch
+  // (AdvantageBasedActorCriticAgent, actor_critic.py:462-513)
+  double actor_loss = 0, w_sum = 0, w_top = 0, clipped = 0, adv_std = 0;
+  const int actor_steps = ScaledSteps(s_.actor_steps, new_samples);
+  for (int step = 0; step < actor_steps; ++step) {
+    core::ThrowIfStopRequested();
+    SampleRows(buffer, step, t);
+    SliceTargets(buffer);
+    normalizer_.Batch(buffer, rows_, obs_);
+    const Matf& v = target_->Forward(obs_);
+    double sum = 0, sq = 0;
+    for (int i = 0; i < b; ++i) {
+      adv_[i] = targets_[i] - v(0, i) * scale_;
+      sum += adv_[i], sq += adv_[i] * adv_[i];
+    }
+    const double mean = sum / b, std = std::sqrt(std::max(0.0, sq / b - mean * mean));
+    adv_std += std;
+    for (int i = 0; i < b; ++i) {
+      adv_[i] = (adv_[i] - mean) / (std + 1e-5);
+      const double w = std::exp(adv_[i] / s_.beta);
+      w_sum += std::min(w, s_.weight_clip);
+      w_top = std::max(w_top, std::min(w, s_.weight_clip));
+      clipped += w > s_.weight_clip;
+    }
+    actor_loss += ActorStepOn(buffer, rows_, adv_);
+  }
+  const double na = std::max(1, actor_steps) * double(b);
+  return {{"critic_loss", critic_loss / std::max(1, critic_steps)},
+          {"actor_loss", actor_loss / std::max(1, actor_steps)},
+          {"mean_q", mean_v},
+          {"mean_target", mean_target},
+          {"advantage_std", adv_std / std::max(1, actor_steps)},
+          {"weight_mean", w_sum / na},
+          {"weight_max", w_top},
+          {"weight_clipped_fraction", clipped / na}};
 }
 
 void AwrAgent::Save(core::Writer& out) const {
@@ -226,6 +360,8 @@ void AwrAgent::Load(core::Reader& in) {
   normalizer_.Load(in);
   actor_.Load(in);
   nn::LoadParams(in, critic_.Params());
+  // between iterations the target network equals the critic
+  if (target_) nn::CopyParamValues(critic_.Params(), target_->Params());
   actor_opt_.Load(in);
   critic_opt_.Load(in);
 }

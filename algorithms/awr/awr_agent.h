@@ -1,10 +1,12 @@
-// Advantage-Weighted Regression (Peng et al. 2019; the reference code xbpeng/awr), as
-// specs/awr.md states it: TD(λ) returns over the whole buffer with the current value function,
-// a value regression, then weighted maximum likelihood of the BUFFER actions with weights
-// exp(normalized advantage / β), clipped.
+// Advantage-Weighted Regression (Peng et al. 2019) in the two forms of its reference codes:
+// xbpeng/awr (TD(λ) returns over the whole buffer with the current value function, a value
+// regression, advantages normalized over the buffer) and trax's AWR trainer with q_value = False
+// (1+T-step slices with a target network, advantages normalized per batch). Both then fit the
+// BUFFER actions by weighted maximum likelihood with weights min(exp(advantage / β), clip).
 #ifndef QWR_ALGORITHMS_AWR_AWR_AGENT_H_
 #define QWR_ALGORITHMS_AWR_AWR_AGENT_H_
 
+#include <memory>
 #include <vector>
 
 #include "algorithms/actor.h"
@@ -12,6 +14,7 @@
 #include "algorithms/awr/settings.h"
 #include "algorithms/nn/dense.h"
 #include "algorithms/nn/mlp.h"
+#include "algorithms/replay/shuffled_epochs.h"
 
 namespace qwr::algorithms::awr {
 
@@ -61,6 +64,16 @@ class AwrAgent : public Agent {
  private:
   void ComputeValues(const replay::ReplayBuffer& buffer);
   int ScaledSteps(int steps, int64_t new_samples) const;
+  IterationStats TrainXbpeng(const replay::ReplayBuffer& buffer, int64_t new_samples);
+  IterationStats TrainTrax(const replay::ReplayBuffer& buffer, int64_t new_samples);
+  // the valid slice starts of `horizon` steps, for the shuffled-epoch walk
+  void CollectEpochRows(const replay::ReplayBuffer& buffer, int horizon);
+  // rows_ of minibatch `step` of a phase: uniform with replacement, or xbpeng's walk through
+  // shuffled epochs (replay/shuffled_epochs.h)
+  void SampleRows(const replay::ReplayBuffer& buffer, int step, int horizon);
+  // trax: TD(λ) targets (reward units) of the slices starting at rows_, with the target
+  // network's values of their next states
+  void SliceTargets(const replay::ReplayBuffer& buffer);
 
   AwrSettings s_;
   core::Spaces spaces_;
@@ -69,12 +82,18 @@ class AwrAgent : public Agent {
   ObsNormalizer normalizer_;
   Actor actor_;
   ValueNetwork critic_;
+  std::unique_ptr<ValueNetwork> target_;  // trax: the target network (== critic_ between phases)
   algorithms::Optimizer actor_opt_, critic_opt_;
   std::vector<double> values_, returns_, advantages_;
   double tail_value_ = 0;
   // minibatch workspaces
-  std::vector<int64_t> rows_;
-  Matf obs_, actions_, coeffs_, dv_, act_obs_;
+  replay::ShuffledEpochs epochs_;
+  std::vector<int64_t> rows_, next_rows_;
+  std::vector<int> lengths_;
+  std::vector<float> targets_, v_next_, slice_rewards_;
+  std::unique_ptr<bool[]> slice_terminated_;
+  std::vector<double> adv_;
+  Matf obs_, next_obs_, actions_, coeffs_, dv_, act_obs_;
 };
 
 }  // namespace qwr::algorithms::awr

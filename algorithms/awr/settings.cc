@@ -9,6 +9,22 @@ const core::ParamSpec<AwrSettings>& AwrSpec() {
     s->Int("steps_per_iteration", &S::steps_per_iteration, 1, 1 << 24,
            "env steps collected per iteration (samples_per_iter)")
         .Int("replay_steps", &S::replay_steps, 1, 1 << 28, "FIFO replay buffer size in steps")
+        .Enum("variant", &S::variant, {{"xbpeng", Variant::kXbpeng}, {"trax", Variant::kTrax}},
+              "xbpeng: TD(lambda) returns of the whole buffer, advantages normalized over it; "
+              "trax: 1+T-step slices with a target network, advantages normalized per batch")
+        .OmitDefault()
+        .Int("replay_iterations", &S::replay_iterations, 0, 100000,
+             "if > 0, the buffer keeps the last this many iterations instead of replay_steps")
+        .OmitDefault()
+        .Bool("shuffled_epochs", &S::shuffled_epochs,
+              "minibatches walk shuffled epochs of the buffer without replacement (xbpeng "
+              "awr_agent.py:255-316); false samples with replacement")
+        .OmitDefault()
+        .Int("margin", &S::margin, 1, 100, "trax variant: horizon T of the TD(lambda) slices")
+        .OmitDefault()
+        .Int("update_frequency", &S::update_frequency, 1, 1 << 24,
+             "trax variant: critic steps between target-network syncs")
+        .OmitDefault()
         .Int("critic_steps", &S::critic_steps, 0, 1 << 24,
              "critic minibatch steps per iteration (per 2048 new samples if scaled)")
         .Int("actor_steps", &S::actor_steps, 0, 1 << 24,
@@ -43,20 +59,49 @@ const std::vector<core::Preset>& AwrPresets() {
   auto peng_env = [](const char* actor_lr) {
     return core::Overrides{{"actor_lr", actor_lr}, {"policy_std", "0.4"}, {"critic_steps", "200"}};
   };
+  // xbpeng's data handling in every environment: box-normalized actions (rl_agent.py:214-228)
+  // and minibatches over shuffled epochs (awr_agent.py:255-316)
+  const core::Overrides peng_all = {{"normalize_actions", "true"}, {"shuffled_epochs", "true"}};
   static const std::vector<core::Preset> presets = {
       {"peng",
-       "the original AWR (xbpeng/awr awr_configs.py), per environment; MinAtar and toys use the "
-       "default column",
-       {},
+       "follows xbpeng/awr (awr_configs.py, per environment; MinAtar and toys use the default "
+       "column): SGD with momentum, 2048 steps per iteration, 50K-step FIFO, whole-buffer "
+       "TD(lambda) returns, box-normalized actions, shuffled-epoch minibatches, bound penalty 10",
+       peng_all,
        {{"HalfCheetah", peng_env("5e-5")},
         {"Hopper", peng_env("1e-4")},
         {"Walker2d", peng_env("2.5e-5")},
         {"Humanoid", peng_env("1e-5")}},
        /*budget_steps=*/100000},
+      {"trax",
+       "follows trax's AWR trainer at c0beb392 with q_value = False (light_mujoco.gin's values): "
+       "1000 steps per iteration, the last 50 iterations, 3000 critic / 3000 actor steps, "
+       "1+3-step TD(0.95) slices with a target network synced every 100 critic steps, "
+       "advantages normalized per batch, beta 1, w_max 20, Adam 5e-4/1e-4 with clip 50, 2x256, "
+       "std 0.4, no bound penalty",
+       {{"variant", "trax"},
+        {"steps_per_iteration", "1000"},
+        {"replay_iterations", "50"},
+        {"critic_steps", "3000"},
+        {"actor_steps", "3000"},
+        {"scale_steps_with_data", "false"},
+        {"batch_size", "256"},
+        {"optimizer", "adam"},
+        {"critic_lr", "5e-4"},
+        {"actor_lr", "1e-4"},
+        {"grad_clip", "50"},
+        {"hidden", "256,256"},
+        {"policy_std", "0.4"},
+        {"action_bound_penalty", "0"},
+        {"margin", "3"},
+        {"update_frequency", "100"}},
+       {{"minatar", {{"hidden", "128"}}}},
+       /*budget_steps=*/100000},
       {"matched",
-       "AWR with QWR's paper budget and machinery: 2x256 networks, Adam 5e-4/1e-4 with clip 50, "
-       "batch 256, 1000 steps and 3000 critic / 3000 actor steps per iteration, 50K replay, "
-       "std 0.4 (stands for the paper's AWR row)",
+       "AWR in xbpeng's form (whole-buffer returns) with QWR's paper budget and machinery: 2x256 "
+       "networks, Adam 5e-4/1e-4 with clip 50, batch 256, 1000 steps and 3000 critic / 3000 "
+       "actor steps per iteration, 50K replay, std 0.4; departs from xbpeng in the optimizer, "
+       "budget and sizes, so that only the critic's targets differ from QWR",
        {{"steps_per_iteration", "1000"},
         {"replay_steps", "50000"},
         {"critic_steps", "3000"},

@@ -11,17 +11,33 @@ namespace qwr::algorithms::awr {
 
 enum class Optimizer { kSgd, kAdam };
 
+// Which reference's AWR the agent runs.
+enum class Variant {
+  // xbpeng/awr: TD(λ) returns of the whole buffer with the current V once per phase, advantages
+  // normalized over the buffer (awr_agent.py)
+  kXbpeng,
+  // trax's AWR trainer with q_value = False (actor_critic.py at c0beb392): 1+T-step slices whose
+  // TD(λ) targets and advantages use a target network synced every update_frequency critic
+  // steps, advantages normalized per batch
+  kTrax,
+};
+
 // AWR hyperparameters; defaults are the reference code's default column (`peng` adds the
 // per-environment values).
 struct AwrSettings {
-  int steps_per_iteration = 2048;     // samples_per_iter
-  int replay_steps = 50000;           // FIFO replay buffer size in steps
-  int critic_steps = 500;             // critic minibatch steps per 2048 new samples
-  int actor_steps = 1000;             // actor minibatch steps per 2048 new samples
-  bool scale_steps_with_data = true;  // steps = ceil(steps * new_samples / 2048) (reference code)
-  int batch_size = 256;               // critic and actor minibatch
-  double critic_lr = 0.01;            // critic_stepsize
-  double actor_lr = 5e-5;             // actor_stepsize
+  Variant variant = Variant::kXbpeng;  // xbpeng (whole-buffer returns) or trax (slices)
+  int steps_per_iteration = 2048;      // samples_per_iter
+  int replay_steps = 50000;            // FIFO replay buffer size in steps
+  int replay_iterations = 0;           // > 0: keep the last this many iterations instead (trax)
+  bool shuffled_epochs = false;        // minibatches walk shuffled epochs of the buffer (xbpeng)
+  int margin = 3;                      // trax: horizon T of the TD(lambda) slices
+  int update_frequency = 100;          // trax: critic steps between target-network syncs
+  int critic_steps = 500;              // critic minibatch steps per 2048 new samples
+  int actor_steps = 1000;              // actor minibatch steps per 2048 new samples
+  bool scale_steps_with_data = true;   // steps = ceil(steps * new_samples / 2048) (reference code)
+  int batch_size = 256;                // critic and actor minibatch
+  double critic_lr = 0.01;             // critic_stepsize
+  double actor_lr = 5e-5;              // actor_stepsize
   Optimizer optimizer = Optimizer::kSgd;  // SGD with momentum (reference) or Adam (matched)
   double momentum = 0.9;                  // SGD momentum
   double grad_clip = 0;                   // global gradient-norm clip (0: off; matched uses 50)
@@ -41,6 +57,7 @@ struct AwrSettings {
   PolicyArch policy_arch = PolicyArch::kMlp;  // mlp or fourier
   int fourier_features = 1024;                // fourier: number of features
   double fourier_bandwidth = 10.0;            // fourier: std of the projection
+  bool normalize_actions = false;             // Gaussian in box-normalized units (xbpeng)
 };
 
 const core::ParamSpec<AwrSettings>& AwrSpec();

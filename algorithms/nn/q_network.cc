@@ -65,7 +65,8 @@ const Mat<T>& QNetwork<T>::Run(const ConstRef<T>& obs, const ConstRef<T>& action
     index_.resize(bn);
     for (Eigen::Index k = 0; k < bn; ++k) {
       index_[k] = ActionIndex(actions(0, k));
-      te_.col(k) = (embed_.w().col(index_[k]) + embed_.b()).array().tanh().matrix();
+      // trax's discrete encoder is an Embedding, which has no bias (models/rl.py:81-84)
+      te_.col(k) = embed_.w().col(index_[k]).array().tanh().matrix();
     }
   } else {
     te_.noalias() = embed_.w() * actions;
@@ -174,7 +175,6 @@ void QNetwork<T>::Backward(const ConstRef<T>& dq) {
     Mat<T>& dwe = embed_.mutable_dw();
     dwe.setZero();
     for (Eigen::Index k = 0; k < bn; ++k) dwe.col(index_[k]) += de_.col(k);
-    embed_.mutable_db().noalias() = de_.rowwise().sum();
   } else {
     embed_.Backward(actions_, de_, /*need_dx=*/false);
   }
@@ -189,7 +189,7 @@ ParamList<T> QNetwork<T>::Params() {
   ParamList<T> out;
   body_.AppendParams(out);
   state_proj_.AppendParams(out);
-  embed_.AppendParams(out);
+  embed_.AppendParams(out, /*include_bias=*/!spec_.discrete());
   norm_.AppendParams(out);
   hidden_.AppendParams(out);
   head_.AppendParams(out);

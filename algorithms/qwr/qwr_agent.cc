@@ -14,7 +14,7 @@ namespace {
 nn::QNetworkSpec MakeQSpec(const QwrSettings& s, const core::Spaces& spaces) {
   nn::QNetworkSpec spec;
   spec.body = MakeBody(spaces.obs_shape, s.hidden);
-  spec.width = s.hidden.back();
+  spec.width = s.inject_width > 0 ? s.inject_width : s.hidden.back();
   if (spaces.action.discrete()) {
     spec.num_actions = spaces.action.n;
   } else {
@@ -75,7 +75,7 @@ DataSchedule QwrAgent::schedule() const {
 
 void QwrAgent::Act(std::span<const double> obs, ActMode mode, std::span<double> action,
                    std::span<float> dist_params) {
-  normalizer_.One(obs, act_obs_);
+  normalizer_.One(obs, act_obs_, /*record=*/mode == ActMode::kExplore);
   actor_.Act(act_obs_, mode, rng_, action, dist_params);
 }
 

@@ -38,6 +38,10 @@ const core::ParamSpec<QwrSettings>& QwrSpec() {
         .IntList("hidden", &S::hidden, 1, 1 << 14,
                  "hidden layer sizes of the actor and critic bodies (MLP; Dense after the conv "
                  "body for images)")
+        .Int("inject_width", &S::inject_width, 0, 1 << 14,
+             "width of the Q network's action injection and hidden layer (0: the last hidden "
+             "width; trax's inject_actions_dim)")
+        .OmitDefault()
         .Int("normalizer_samples", &S::normalizer_samples, 0, 1 << 30,
              "observations fed to the running normalizer before it freezes")
         .Bool("target_cache", &S::target_cache,
@@ -52,10 +56,14 @@ const core::ParamSpec<QwrSettings>& QwrSpec() {
 const std::vector<core::Preset>& QwrPresets() {
   static const std::vector<core::Preset> presets = {
       {"paper",
-       "the appendix's settings (specs/qwr.md): 100 iterations of 1000 steps, 3000 critic and "
-       "3000 actor steps, k=8, T=3, LSE tau=1; MinAtar: MinAtar's conv net, k=|A|=6 enumerated",
+       "follows trax at c0beb392 (light_mujoco.gin, the paper's appendix A.1): 100 iterations of "
+       "1000 steps, the last 50 iterations, 3000 critic and 3000 actor steps, k=8, T=3, LSE "
+       "tau=1, 2x256; MinAtar: MinAtar's conv net with 128 units, k=|A|=6 enumerated, action "
+       "injection 256, raw frames (no normalizer). Departs from trax: truncations bootstrap "
+       "(truncation_as_terminal=false) and an open episode continues into the next iteration "
+       "(collect=steps); both are switches",
        {},
-       {{"minatar", {{"hidden", "128"}, {"n_samples", "6"}}}},
+       {{"minatar", {{"hidden", "128"}, {"n_samples", "6"}, {"inject_width", "256"}}}},
        /*budget_steps=*/100000},
       {"quick",
        "the same algorithm at a test and demo budget: 10 iterations of 1000 steps, 300 critic "

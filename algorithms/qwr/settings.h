@@ -35,7 +35,8 @@ struct QwrSettings {
   bool normalize_advantages = true;      // (adv - mean) / (std + 1e-5) over the batch (trax)
   bool scale_value_targets = true;       // Q in reward units: network output times 1/(1-gamma)
   std::vector<int> hidden = {256, 256};  // hidden layers of the actor and critic bodies
-  int normalizer_samples = 300000;       // observations fed to the running normalizer, then frozen
+  int inject_width = 0;  // width H of the Q network's action injection (0: the last hidden width)
+  int normalizer_samples = 300000;  // observations fed to the running normalizer, then frozen
   ObsNorm obs_normalizer = ObsNorm::kAuto;  // running for vectors, none for images (MinAtar)
   double obs_clip = 10;                     // clip of the normalized observations
   double obs_std_floor = 0.01;              // lower bound of the normalizer's std (xbpeng)
@@ -46,6 +47,7 @@ struct QwrSettings {
   PolicyArch policy_arch = PolicyArch::kMlp;  // mlp or fourier
   int fourier_features = 1024;                // fourier: number of features
   double fourier_bandwidth = 10.0;            // fourier: std of the projection
+  bool normalize_actions = false;             // Gaussian in box-normalized units (xbpeng)
 };
 
 const core::ParamSpec<QwrSettings>& QwrSpec();

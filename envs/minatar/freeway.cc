@@ -13,8 +13,7 @@ constexpr int kTimeLimit = 2500;
 
 }  // namespace
 
-Freeway::Freeway(MinAtarOptions options)
-    : MinAtarEnv("Freeway", 7, options, /*time_limit=*/kEpisodeSteps) {}
+Freeway::Freeway(MinAtarOptions options) : MinAtarEnv("Freeway", 7, options) {}
 
 void Freeway::RandomizeCars(bool initialize) {
   // eight speeds in 1..5, then eight directions (the original's draw order)
@@ -73,9 +72,10 @@ std::pair<double, bool> Freeway::GameStep(int action) {
   }
 
   if (s.move_timer > 0) s.move_timer -= 1;
-  // the game's own end (terminate_timer < 0, step 2501) is the time limit: never a terminal
+  // the game's own end (terminate_timer < 0, step 2501) is a terminal, as in the original
+  // (freeway.py:84-87); the training cap (2000 by default) truncates before it
   s.terminate_timer -= 1;
-  return {reward, false};
+  return {reward, s.terminate_timer < 0};
 }
 
 void Freeway::Render() {

@@ -6,12 +6,12 @@
 //     at most once every 3 steps
 //   reward: +1 each time the chicken reaches row 0 (it then returns to row 9 and the car
 //     speeds are redrawn); a car hit only sends it back to row 9
-//   terminates: never
-//   truncates: 2501 steps, the game's own end (terminate_timer 2500 going below 0); it is not
-//     in the observation, so it is reported as a truncation, never a terminal
+//   terminates: at step 2501, the game's own end (terminate_timer 2500 going below 0), as in
+//     the original (freeway.py:84-87)
+//   truncates: MinAtarOptions::time_limit steps (2000 by default, the training cap, which
+//     comes first; a time_limit above 2501 lets the terminal happen)
 //   car timers: a car with |speed| s moves every s + 1 steps
-//   differs from the Python original: its end at step 2501 is a truncation here; random draws
-//     come from core::Rng, not numpy
+//   differs from the Python original: random draws come from core::Rng, not numpy
 #ifndef QWR_ENVS_MINATAR_FREEWAY_H_
 #define QWR_ENVS_MINATAR_FREEWAY_H_
 
@@ -23,7 +23,7 @@ namespace qwr::envs {
 
 class Freeway : public MinAtarEnv {
  public:
-  // Steps per episode: the original's terminate_timer of 2500 ends the game on step 2501.
+  // The game's length: the original's terminate_timer of 2500 ends it on step 2501.
   static constexpr int kEpisodeSteps = 2501;
 
   // A car: row y = index + 1, signed speed (|speed| in 1..5, sign = direction).

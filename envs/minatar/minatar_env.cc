@@ -7,12 +7,12 @@
 
 namespace qwr::envs {
 
-MinAtarEnv::MinAtarEnv(std::string name, int channels, MinAtarOptions options, int time_limit)
+MinAtarEnv::MinAtarEnv(std::string name, int channels, MinAtarOptions options)
     : Env(EnvSpec{std::move(name),
                   "minatar",
                   {channels, kMinAtarGrid, kMinAtarGrid},
                   core::ActionSpace::Discrete(kMinAtarActions),
-                  time_limit}),
+                  options.time_limit}),
       options_(options) {}
 
 void MinAtarEnv::Redraw() {

@@ -29,6 +29,9 @@ inline constexpr int kMinAtarTimeLimit = 2000;
 struct MinAtarOptions {
   double sticky_prob = 0.1;  // probability of repeating the previous action
   bool ramping = true;       // difficulty ramping (Asterix, Seaquest, SpaceInvaders)
+  // the training cap: episodes are truncated after this many steps (the games' own ends, such
+  // as Freeway's at step 2501, are terminals)
+  int time_limit = kMinAtarTimeLimit;
 };
 
 // Base class of the five games: subclasses implement the game, this class the common protocol.
@@ -42,8 +45,7 @@ class MinAtarEnv : public Env {
   void Redraw();
 
  protected:
-  MinAtarEnv(std::string name, int channels, MinAtarOptions options,
-             int time_limit = kMinAtarTimeLimit);
+  MinAtarEnv(std::string name, int channels, MinAtarOptions options);
 
   // Starts a new game; may draw from rng().
   virtual void GameReset() = 0;

@@ -28,9 +28,24 @@ std::vector<Case> Cases() {
   core::Overrides awr_fourier = awr_small;
   awr_fourier.push_back({"policy_arch", "fourier"});
   awr_fourier.push_back({"fourier_features", "64"});
+  // xbpeng's data handling, trax's variant, and the loop's switches
+  core::Overrides awr_xbpeng = awr_small;
+  awr_xbpeng.insert(awr_xbpeng.end(), {{"normalize_actions", "true"}, {"shuffled_epochs", "true"}});
+  core::Overrides awr_trax = awr_small;
+  awr_trax.insert(awr_trax.end(), {{"variant", "trax"},
+                                   {"replay_iterations", "2"},
+                                   {"margin", "2"},
+                                   {"update_frequency", "7"},
+                                   {"shuffled_epochs", "true"}});
+  core::Overrides qwr_loop = qwr_small;
+  qwr_loop.insert(
+      qwr_loop.end(),
+      {{"collect", "episodes"}, {"truncation_as_terminal", "true"}, {"clip_actions", "true"}});
   return {{"qwr", "PointMass", qwr_small},         {"qwr", "ChainGrid", qwr_small},
           {"qwr", "Breakout", qwr_small},          {"awr", "PointMass", awr_learned},
-          {"awr", "ChainContinuous", awr_fourier}, {"random", "Hopper", {}}};
+          {"awr", "ChainContinuous", awr_fourier}, {"random", "Hopper", {}},
+          {"awr", "Hopper", awr_xbpeng},           {"awr", "PointMass", awr_trax},
+          {"qwr", "PointMass", qwr_loop}};
 }
 
 struct Outcome {

@@ -167,7 +167,8 @@ TEST_CASE("The shipped sweeps expand to the documented number of cells") {
         .cells.size();
   };
   CHECK(count("quick") == 3 * 2 * 2);         // 3 entries x 2 envs x 2 seeds
-  CHECK(count("paper-mujoco") == 6 * 4 * 5);  // 6 labels x 4 MuJoCo envs x 5 seeds
+  CHECK(count("paper-mujoco") == 7 * 4 * 5);  // 7 labels x 4 MuJoCo envs x 5 seeds
+  CHECK(count("clip-actions") == 2 * 2 * 5);  // raw and clipped x 2 envs x 5 seeds
   CHECK(count("minatar") == 6 * 5 * 5);       // 6 labels x 5 games x 5 seeds
   CHECK(count("degenerate") == 4 * 2 * 10);   // 4 entries x 2 chains x 10 seeds
 }

@@ -50,7 +50,9 @@ double NaiveQ(const ParamList<double>& p, int body_layers, int width, const Eige
   const Eigen::VectorXd x = mat(i, width) * f + vec(i + 1);
   Eigen::VectorXd e;
   if (discrete) {
-    e = mat(i + 2, width).col(static_cast<int>(action(0))) + vec(i + 3);
+    // an embedding without bias (trax models/rl.py:81-84): one block fewer from here on
+    e = mat(i + 2, width).col(static_cast<int>(action(0)));
+    i -= 1;
   } else {
     e = mat(i + 2, width) * action + vec(i + 3);
   }
@@ -84,6 +86,15 @@ TEST_CASE("The shared-state Q path equals a naive per-(state, action) evaluation
   }
 }
 
+TEST_CASE("The discrete action embedding has no bias, as trax's Embedding") {
+  // trax models/rl.py:81-84: tl.Embedding for discrete actions, tl.Dense for continuous ones
+  // the same body for both, so that the block counts differ only after it
+  QNetworkSpec d = DiscreteSpec(), c = ContinuousSpec();
+  d.body = c.body = BodySpec::Mlp(/*obs_size=*/5, {6});
+  QNetwork<double> dn(d), cn(c);
+  CHECK(cn.Params().size() == dn.Params().size() + 1);
+}
+
 TEST_CASE("The discrete Q path looks up the embedding column of each action") {
   ConfigureEigenForReproducibility();
   core::Rng rng(12);
@@ -115,7 +126,7 @@ TEST_CASE("Q network gradients match central differences for every parameter") {
     net.Init(rng);
     // non-trivial LayerNorm parameters so that their gradient paths are exercised
     ParamList<double> params = net.Params();
-    const size_t ln = params.size() - 6;
+    const size_t ln = params.size() - 6;  // LayerNorm gain, bias, hidden w, b, head w, b
     params[ln].Value() = RandomMatrix(8, 1, rng, 0.5, 1.5).reshaped();
     params[ln + 1].Value() = RandomMatrix(8, 1, rng).reshaped();
     const int b = 3, n = 4;  // the state part is shared by n > 1 samples
@@ -144,10 +155,10 @@ TEST_CASE("The gated injection's gradients match central differences block by bl
     QNetwork<double> net(spec);
     net.Init(rng);
     ParamList<double> params = net.Params();
-    // blocks after the body: state projection (2), embedding (2), LayerNorm (2), hidden, head
-    const size_t first = params.size() - 10;
-    params[first + 4].Value() = RandomMatrix(8, 1, rng, 0.5, 1.5).reshaped();
-    params[first + 5].Value() = RandomMatrix(8, 1, rng).reshaped();
+    // the last blocks: LayerNorm gain and bias, hidden w and b, head w and b
+    const size_t ln = params.size() - 6;
+    params[ln].Value() = RandomMatrix(8, 1, rng, 0.5, 1.5).reshaped();
+    params[ln + 1].Value() = RandomMatrix(8, 1, rng).reshaped();
     const int b = 2, n = 5;
     const Eigen::MatrixXd obs = RandomMatrix(5, b, rng);
     Eigen::MatrixXd act = RandomMatrix(discrete ? 1 : 3, b * n, rng, -2.0, 2.0);
@@ -158,10 +169,13 @@ TEST_CASE("The gated injection's gradients match central differences block by bl
     auto loss = [&] { return (net.Evaluate(obs, act, n).array() * r.array()).sum(); };
     net.Forward(obs, act, n);
     net.Backward(r);
+    // the blocks between body and LayerNorm: state W, b, embed W (and embed b if continuous)
+    const size_t first = ln - (discrete ? 3 : 4);
     const char* names[6] = {"state W", "state b", "embed W", "embed b", "ln gain", "ln bias"};
-    for (int i = 0; i < 6; ++i) {
-      INFO(names[i]);
-      CHECK(WorstBlockError({params[first + i]}, loss) < 1e-6);
+    for (size_t i = first; i < ln + 2; ++i) {
+      const int name = static_cast<int>(i - first) + (discrete && i >= first + 3 ? 1 : 0);
+      INFO(names[name]);
+      CHECK(WorstBlockError({params[i]}, loss) < 1e-6);
     }
   }
 }

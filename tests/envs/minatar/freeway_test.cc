@@ -13,18 +13,33 @@ using testing::Act;
 using testing::Cell;
 using testing::NotSticky;
 
-TEST_CASE("Freeway episodes last exactly 2501 steps and end by truncation") {
+TEST_CASE("Freeway is truncated by the 2000-step training cap") {
   Freeway env;  // the registry default, sticky actions included
   core::Rng actions(/*seed=*/3);
   env.Reset(/*seed=*/1);
+  for (int t = 1; t <= 2000; ++t) {
+    const StepResult r = Act(env, static_cast<int>(actions.UniformInt(6)));
+    REQUIRE_FALSE(r.terminated);
+    REQUIRE(r.truncated == (t == 2000));
+  }
+  CHECK(env.spec().time_limit == 2000);
+}
+
+TEST_CASE("Freeway's own end at step 2501 is a terminal, as in the original") {
+  // freeway.py:84-87: terminate_timer starts at 2500 and the game is terminal below 0
+  MinAtarOptions options;
+  options.time_limit = 3000;
+  Freeway env(options);
+  core::Rng actions(/*seed=*/3);
+  env.Reset(/*seed=*/1);
   double total = 0.0;
-  for (int t = 1; t <= 2501; ++t) {
+  for (int t = 1; t <= Freeway::kEpisodeSteps; ++t) {
     const StepResult r = Act(env, static_cast<int>(actions.UniformInt(6)));
     total += r.reward;
-    REQUIRE_FALSE(r.terminated);
-    REQUIRE(r.truncated == (t == 2501));
+    REQUIRE(r.terminated == (t == 2501));
+    REQUIRE_FALSE(r.truncated);
   }
-  CHECK(env.spec().time_limit == 2501);
+  CHECK(env.spec().time_limit == 3000);
   CHECK(total >= 0.0);
 }
 

@@ -27,7 +27,7 @@ TEST_CASE("MinAtar games declare 6 actions, {C, 10, 10} observations and a 2000-
     CHECK(env->spec().action.discrete());
     CHECK(env->spec().action.n == 6);
     CHECK(env->spec().obs_shape == std::vector<int>{channels, 10, 10});
-    CHECK(env->spec().time_limit == (env == &freeway ? 2501 : 2000));
+    CHECK(env->spec().time_limit == 2000);
   }
   CHECK(breakout.options().sticky_prob == 0.1);
   CHECK(breakout.options().ramping);

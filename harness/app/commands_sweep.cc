@@ -13,6 +13,7 @@
 #include "db/store.h"
 #include "harness/app/commands.h"
 #include "harness/run.h"
+#include "sweeps/filter.h"
 #include "sweeps/plan.h"
 #include "sweeps/runner.h"
 #include "sweeps/slurm.h"
@@ -82,15 +83,22 @@ struct SweepFlags {
   std::string checkpoint_dir;
   std::string slurm_dir;
   sweeps::SlurmOptions slurm;
+  std::vector<std::string> only;  // --only key=v1,v2 (repeatable)
 };
 
 int RunSweep(const SweepFlags& f) {
   const sweeps::Spec spec = sweeps::ParseSpecFile(f.file);
-  const sweeps::Plan plan = sweeps::MakePlan(spec, ResolveCell);
-  if (plan.cells.empty()) throw core::UsageError(fmt::format("{}: the sweep has no cells", f.file));
+  std::vector<sweeps::CellFilter> filters;
+  for (const std::string& text : f.only) filters.push_back(sweeps::ParseCellFilter(text));
+  const sweeps::Plan plan = sweeps::FilterPlan(sweeps::MakePlan(spec, ResolveCell), filters);
+  if (plan.cells.empty()) {
+    throw core::UsageError(fmt::format("{}: the sweep has no cells{}", f.file,
+                                       filters.empty() ? "" : " that pass every --only filter"));
+  }
 
   if (f.dry_run) {
     // nothing is written: the plan, and which cells the database already holds as done
+    if (!filters.empty()) fmt::print("only: {}\n", sweeps::DescribeFilters(filters));
     const std::set<std::string> done = DoneRunIds(f.db, plan);
     fmt::print("{}", sweeps::DescribePlan(
                          plan, [&](const sweeps::Cell& c) { return done.count(c.run_id) > 0; }));
@@ -148,6 +156,10 @@ void AddSweep(CLI::App& app) {
   sub->add_option("--retries", f->retries, "extra attempts for a failed cell")
       ->capture_default_str();
   sub->add_flag("--dry-run", f->dry_run, "print the cells and which are done; run nothing");
+  sub->add_option("--only", f->only,
+                  "keep the cells with key=value[,value...] (label, algo, preset, env, seed); "
+                  "repeat for several keys, e.g. --only label=QWR-LSE,AWR-trax --only env=Hopper")
+      ->allow_extra_args(false);
   sub->add_option("--log-dir", f->log_dir, "per-cell logs (default: <db>.logs/<sweep>)");
   sub->add_option("--checkpoint-dir", f->checkpoint_dir,
                   "checkpoint folder of the cells (default: qwr run's)");

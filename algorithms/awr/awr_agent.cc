@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "algorithms/replay/td_lambda.h"
 #include "core/hash.h"
@@ -273,6 +274,16 @@ void AwrAgent::SliceTargets(const replay::ReplayBuffer& buffer) {
         lengths_[i], slice_rewards_.data(), slice_terminated_.get(), &v_next_[i * t],
         static_cast<float>(s_.gamma), static_cast<float>(s_.td_lambda));
   }
+}
+
+std::vector<float> AwrAgent::SliceTargetsOf(const replay::ReplayBuffer& buffer,
+                                            std::span<const int64_t> starts) {
+  if (!target_ || static_cast<int>(starts.size()) != s_.batch_size) {
+    throw std::logic_error("SliceTargetsOf: the trax variant and batch_size starts");
+  }
+  std::copy(starts.begin(), starts.end(), rows_.begin());
+  SliceTargets(buffer);
+  return targets_;
 }
 
 IterationStats AwrAgent::TrainTrax(const replay::ReplayBuffer& buffer, int64_t new_samples) {

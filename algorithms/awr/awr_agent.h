@@ -60,6 +60,11 @@ class AwrAgent : public Agent {
   double ActorStepOn(const replay::ReplayBuffer& buffer, std::span<const int64_t> rows,
                      std::span<const double> normalized_advantages);
   void UpdateNormalizer(const replay::ReplayBuffer& buffer) { normalizer_.Update(buffer); }
+  // trax variant: the TD(λ) slice targets (reward units) of batch_size slice starts, with the
+  // target network (public for tests; between iterations the target equals the critic, whose
+  // values ComputeReturns leaves in values())
+  std::vector<float> SliceTargetsOf(const replay::ReplayBuffer& buffer,
+                                    std::span<const int64_t> starts);
 
  private:
   void ComputeValues(const replay::ReplayBuffer& buffer);

@@ -72,6 +72,7 @@ AwrAgent::AwrAgent(const AwrSettings& settings, const core::Spaces& spaces, uint
   adv_.resize(b);
   rows_.resize(b);
   obs_.resize(spaces.obs_size(), b);
+  actor_obs_.resize(spaces.obs_size(), b);
   actions_.resize(actor_.action_rows(), b);
   coeffs_.resize(1, b);
   dv_.resize(1, b);
@@ -141,20 +142,18 @@ void AwrAgent::ComputeReturns(const replay::ReplayBuffer& buffer) {
 double AwrAgent::ActorStepOn(const replay::ReplayBuffer& buffer, std::span<const int64_t> rows,
                              std::span<const double> normalized_advantages) {
   const int b = static_cast<int>(rows.size());
-  // the workspaces hold batch_size columns; other batch sizes (tests) get their own
-  if (b != obs_.cols()) {
-    obs_.resize(spaces_.obs_size(), b);
-    actions_.resize(actor_.action_rows(), b);
-    coeffs_.resize(1, b);
-  }
-  normalizer_.Batch(buffer, rows, obs_);
+  // sized once for batch_size; another size (the Theorem 1 test's) resizes them once
+  actor_obs_.resize(spaces_.obs_size(), b);
+  actions_.resize(actor_.action_rows(), b);
+  coeffs_.resize(1, b);
+  normalizer_.Batch(buffer, rows, actor_obs_);
   for (int i = 0; i < b; ++i) {
     for (int d = 0; d < actions_.rows(); ++d) actions_(d, i) = buffer.action(rows[i])[d];
     // w = min(exp(adv / β), weight_clip); the loss is -mean(w log π(a|s)) on buffer actions
     coeffs_(0, i) =
         static_cast<float>(std::min(std::exp(normalized_advantages[i] / s_.beta), s_.weight_clip));
   }
-  return actor_.Step(obs_, actions_, /*n=*/1, coeffs_, actor_opt_, s_.action_bound_penalty);
+  return actor_.Step(actor_obs_, actions_, /*n=*/1, coeffs_, actor_opt_, s_.action_bound_penalty);
 }
 
 void AwrAgent::CollectEpochRows(const replay::ReplayBuffer& buffer, int horizon) {

@@ -98,7 +98,7 @@ class AwrAgent : public Agent {
   std::vector<float> targets_, v_next_, slice_rewards_;
   std::unique_ptr<bool[]> slice_terminated_;
   std::vector<double> adv_;
-  Matf obs_, next_obs_, actions_, coeffs_, dv_, act_obs_;
+  Matf obs_, actor_obs_, next_obs_, actions_, coeffs_, dv_, act_obs_;
 };
 
 }  // namespace qwr::algorithms::awr

@@ -4,6 +4,7 @@ project(qwr VERSION 0.1.0 LANGUAGES CXX)
 option(QWR_BUILD_TESTS "Build the Catch2 tests" ON)
 option(QWR_BUILD_BENCH "Build the Google Benchmark microbenchmarks" ON)
 option(QWR_NATIVE "Compile for this CPU (-march=native); results reproducible only on the same CPU" OFF)
+option(QWR_PORTABLE "Matrix products with Eigen only: the same bits on every machine of one ISA (the default build uses libxsmm, whose kernels the CPU chooses)" OFF)
 option(QWR_WERROR "Treat compiler warnings as errors (on in CI)" OFF)
 option(QWR_BENCH_LIBTORCH "Build the libtorch benchmark peer (needs scripts/setup.sh --bench-peers)" OFF)
 

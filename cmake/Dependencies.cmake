@@ -14,3 +14,17 @@ if(QWR_BUILD_BENCH)
   find_package(benchmark REQUIRED)
 endif()
 set(QWR_MUJOCO_VERSION "${mujoco_VERSION}")
+
+# the GEMM backend of the networks (algorithms/nn/gemm.h): libxsmm by default, Eigen alone with
+# QWR_PORTABLE=ON
+if(NOT QWR_PORTABLE)
+  pkg_check_modules(libxsmm IMPORTED_TARGET libxsmm)
+  find_library(QWR_XSMMNOBLAS_LIB xsmmnoblas)
+  if(NOT libxsmm_FOUND OR NOT QWR_XSMMNOBLAS_LIB)
+    message(FATAL_ERROR "libxsmm not found: run scripts/setup.sh (it installs libxsmm-dev), or "
+                        "configure with -DQWR_PORTABLE=ON for the Eigen-only build")
+  endif()
+  message(STATUS "GEMM backend: libxsmm ${libxsmm_VERSION}")
+else()
+  message(STATUS "GEMM backend: Eigen (QWR_PORTABLE=ON)")
+endif()

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs every dependency of qwr from Debian packages. Idempotent and non-interactive; run as
 # root (or with sudo available). Flags:
-#   --bench-peers   also install libtorch + OpenBLAS for the optional benchmark peer
+#   --bench-peers   also install libtorch + OpenBLAS for the optional benchmark peer, and BLIS
+#                   and oneDNN for the GEMM backend benchmark
 #   --slurm         also install slurm-wlm + munge for the Slurm integration test
 #   --browser       also install chromium for the report rendering test
 set -euo pipefail
@@ -9,11 +10,13 @@ set -euo pipefail
 packages=(
   build-essential cmake pkg-config git clang-format procps hostname
   libeigen3-dev libmujoco-dev libqhull-dev libsqlite3-dev sqlite3 libfmt-dev catch2
-  libbenchmark-dev libcli11-dev libtomlplusplus-dev python3 python3-numpy
+  libbenchmark-dev libcli11-dev libtomlplusplus-dev python3 python3-numpy libxsmm-dev
 )
 for arg in "$@"; do
   case "$arg" in
-    --bench-peers) packages+=(libtorch-dev libopenblas0-pthread libopenblas-dev) ;;
+    --bench-peers)
+      # libtorch for the peer; the other GEMM candidates for bench/gemm_backend_benchmark
+      packages+=(libtorch-dev libopenblas0-pthread libopenblas-dev libblis-dev libdnnl-dev) ;;
     --slurm) packages+=(slurm-wlm munge) ;;
     --browser) packages+=(chromium) ;;
     *) echo "setup.sh: unknown flag '$arg' (valid: --bench-peers, --slurm, --browser)" >&2; exit 2 ;;

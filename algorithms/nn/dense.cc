@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "algorithms/nn/gemm.h"
+
 namespace qwr::nn {
 
 template <typename T>
@@ -34,21 +36,39 @@ void Dense<T>::InitUniform(double limit, core::Rng& rng) {
   b_.setZero();
 }
 
+namespace {
+
+// y += b per block of columns, while the block is in cache
+template <typename T>
+class AddBias final : public ColumnEpilogue<T> {
+ public:
+  AddBias(Mat<T>& y, const Vec<T>& b) : y_(y), b_(b) {}
+  void operator()(Eigen::Index begin, Eigen::Index end) override {
+    y_.middleCols(begin, end - begin).colwise() += b_;
+  }
+
+ private:
+  Mat<T>& y_;
+  const Vec<T>& b_;
+};
+
+}  // namespace
+
 template <typename T>
 const Mat<T>& Dense<T>::Forward(const ConstRef<T>& x) {
   y_.resize(w_.rows(), x.cols());
-  y_.noalias() = w_ * x;
-  y_.colwise() += b_;
+  AddBias<T> bias(y_, b_);
+  MatMul<T>(w_, /*trans_a=*/false, x, /*trans_b=*/false, y_, /*accumulate=*/false, &bias);
   return y_;
 }
 
 template <typename T>
 const Mat<T>& Dense<T>::Backward(const ConstRef<T>& x, const ConstRef<T>& dy, bool need_dx) {
-  dw_.noalias() = dy * x.transpose();
+  MatMul<T>(dy, /*trans_a=*/false, x, /*trans_b=*/true, dw_);
   db_.noalias() = dy.rowwise().sum();
   if (need_dx) {
     dx_.resize(w_.cols(), dy.cols());
-    dx_.noalias() = w_.transpose() * dy;
+    MatMul<T>(w_, /*trans_a=*/true, dy, /*trans_b=*/false, dx_);
   }
   return dx_;
 }

@@ -1,11 +1,57 @@
 #include "algorithms/nn/q_network.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
+#include <type_traits>
 
+#include "algorithms/nn/gemm.h"
 #include "core/error.h"
 
 namespace qwr::nn {
+namespace {
+
+// te = tanh(W a + b) per block of columns
+template <typename T>
+class EmbedTanhPass final : public ColumnEpilogue<T> {
+ public:
+  EmbedTanhPass(Mat<T>& te, const Vec<T>& b) : te_(te), b_(b) {}
+  void operator()(Eigen::Index begin, Eigen::Index end) override {
+    for (Eigen::Index k = begin; k < end; ++k) {
+      te_.col(k) = (te_.col(k) + b_).array().tanh().matrix();
+    }
+  }
+
+ private:
+  Mat<T>& te_;
+  const Vec<T>& b_;
+};
+
+// z = ReLU(z + b) per block of columns; with fuse_head also q = w_q · z + b_q while the block is
+// in cache (the blocked backend; Eigen's build keeps its separate GEMV for the portable bits)
+template <typename T>
+class HiddenPass final : public ColumnEpilogue<T> {
+ public:
+  HiddenPass(Mat<T>& z, const Vec<T>& b, const Mat<T>& w_head, T b_head, Mat<T>& q, bool fuse_head)
+      : z_(z), b_(b), w_head_(w_head), b_head_(b_head), q_(q), fuse_head_(fuse_head) {}
+  void operator()(Eigen::Index begin, Eigen::Index end) override {
+    const auto wq = w_head_.row(0).transpose();
+    for (Eigen::Index k = begin; k < end; ++k) {
+      z_.col(k) = (z_.col(k) + b_).cwiseMax(T(0));
+      if (fuse_head_) q_(0, k) = z_.col(k).dot(wq) + b_head_;
+    }
+  }
+
+ private:
+  Mat<T>& z_;
+  const Vec<T>& b_;
+  const Mat<T>& w_head_;
+  T b_head_;
+  Mat<T>& q_;
+  bool fuse_head_;
+};
+
+}  // namespace
 
 template <typename T>
 QNetwork<T>::QNetwork(const QNetworkSpec& spec)
@@ -30,6 +76,29 @@ void QNetwork<T>::Init(core::Rng& rng) {
   norm_.Init();
   hidden_.Init(InitScheme::kGlorotUniform, rng);
   head_.InitUniform(spec_.head_init, rng);
+  PackBf16();
+}
+
+template <typename T>
+void QNetwork<T>::SetBf16(bool bf16) {
+  if constexpr (!std::is_same_v<T, float>) {
+    if (bf16) throw core::UsageError("QNetwork: bf16 needs a float network");
+  }
+  if (bf16 && !HaveBf16Gemm()) {
+    throw core::UsageError("precision = bf16 needs the libxsmm GEMM backend; this build has " +
+                           GemmBackendString() + " (configure without -DQWR_PORTABLE=ON)");
+  }
+  bf16_ = bf16;
+  PackBf16();
+}
+
+template <typename T>
+void QNetwork<T>::PackBf16() {
+  if constexpr (std::is_same_v<T, float>) {
+    if (!bf16_) return;
+    state_proj_q_.Pack(state_proj_.w());
+    hidden_q_.Pack(hidden_.w());
+  }
 }
 
 template <typename T>
@@ -46,17 +115,23 @@ template <typename T>
 const Mat<T>& QNetwork<T>::Run(const ConstRef<T>& obs, const ConstRef<T>& actions, int n,
                                bool training) {
   const Eigen::Index b = obs.cols(), bn = actions.cols(), width = spec_.width;
-  if (n < 1 || bn != b * n || actions.rows() != spec_.action_rows() ||
-      obs.rows() != body_.in_size()) {
-    throw core::RuntimeError("QNetwork: shapes do not match (obs " + std::to_string(obs.rows()) +
-                             "x" + std::to_string(b) + ", actions " +
-                             std::to_string(actions.rows()) + "x" + std::to_string(bn) + ", n " +
-                             std::to_string(n) + ")");
+  CheckShapes(obs, actions, n);
+  const bool kFusedHead = GemmBlocksColumns();
+  if (bf16_ && training) {
+    throw core::RuntimeError("QNetwork: a bf16 network only evaluates (no training forward)");
   }
   // state part, once per state
   features_ = &body_.Forward(obs);
   x_.resize(width, b);
-  x_.noalias() = state_proj_.w() * *features_;
+  if constexpr (std::is_same_v<T, float>) {
+    if (bf16_) {
+      packed_features_.Pack(*features_);
+      MatMulBf16(state_proj_q_, packed_features_, x_);
+    }
+  }
+  if (!bf16_) {
+    MatMul<T>(state_proj_.w(), /*trans_a=*/false, *features_, /*trans_b=*/false, x_);
+  }
   x_.colwise() += state_proj_.b();
 
   // action embedding, then tanh in place
@@ -69,10 +144,9 @@ const Mat<T>& QNetwork<T>::Run(const ConstRef<T>& obs, const ConstRef<T>& action
       te_.col(k) = embed_.w().col(index_[k]).array().tanh().matrix();
     }
   } else {
-    te_.noalias() = embed_.w() * actions;
-    for (Eigen::Index k = 0; k < bn; ++k) {
-      te_.col(k) = (te_.col(k) + embed_.b()).array().tanh().matrix();
-    }
+    EmbedTanhPass<T> embed_tanh(te_, embed_.b());
+    MatMul<T>(embed_.w(), /*trans_a=*/false, actions, /*trans_b=*/false, te_,
+              /*accumulate=*/false, &embed_tanh);
   }
 
   // gate and LayerNorm, fused per column
@@ -103,20 +177,112 @@ const Mat<T>& QNetwork<T>::Run(const ConstRef<T>& obs, const ConstRef<T>& action
     }
   }
 
-  // hidden layer with fused bias + ReLU, then the head
+  // hidden layer with bias + ReLU (and, with the blocked backend, the head) fused per block of
+  // columns
   z_.resize(width, bn);
-  z_.noalias() = hidden_.w() * h_;
-  const auto& hb = hidden_.b();
-  for (Eigen::Index k = 0; k < bn; ++k) z_.col(k) = (z_.col(k) + hb).cwiseMax(T(0));
   q_.resize(1, bn);
-  q_.noalias() = head_.w() * z_;
-  q_.array() += head_.b()(0);
+  HiddenPass<T> hidden_pass(z_, hidden_.b(), head_.w(), head_.b()(0), q_, kFusedHead);
+  if constexpr (std::is_same_v<T, float>) {
+    if (bf16_) {
+      packed_h_.Pack(h_);
+      MatMulBf16(hidden_q_, packed_h_, z_, &hidden_pass);
+    }
+  }
+  if (!bf16_) {
+    MatMul<T>(hidden_.w(), /*trans_a=*/false, h_, /*trans_b=*/false, z_, /*accumulate=*/false,
+              &hidden_pass);
+  }
+  if (!kFusedHead) {
+    q_.noalias() = head_.w() * z_;
+    q_.array() += head_.b()(0);
+  }
   return q_;
 }
 
 template <typename T>
 const Mat<T>& QNetwork<T>::Evaluate(const ConstRef<T>& obs, const ConstRef<T>& actions, int n) {
+  // the blocked backend evaluates the action part block by block in cache; Eigen's build keeps
+  // the whole-matrix path (its GEMM blocking, and so its bits, depend on the column count)
+  if (GemmBlocksColumns()) return RunBlocked(obs, actions, n);
   return Run(obs, actions, n, /*training=*/false);
+}
+
+template <typename T>
+const Mat<T>& QNetwork<T>::RunBlocked(const ConstRef<T>& obs, const ConstRef<T>& actions, int n) {
+  const Eigen::Index b = obs.cols(), bn = actions.cols(), width = spec_.width;
+  CheckShapes(obs, actions, n);
+  // state part, once per state
+  features_ = &body_.Forward(obs);
+  x_.resize(width, b);
+  if constexpr (std::is_same_v<T, float>) {
+    if (bf16_) {
+      packed_features_.Pack(*features_);
+      MatMulBf16(state_proj_q_, packed_features_, x_);
+    }
+  }
+  if (!bf16_) MatMul<T>(state_proj_.w(), /*trans_a=*/false, *features_, /*trans_b=*/false, x_);
+  x_.colwise() += state_proj_.b();
+
+  // action part per block of columns: embedding + tanh, gate + LayerNorm, hidden + ReLU and the
+  // head, each on a width × kBlock block that stays in L1/L2 (no width × B·n matrix is written)
+  constexpr Eigen::Index kBlock = 64;
+  te_blk_.resize(width, kBlock);
+  h_blk_.resize(width, kBlock);
+  z_blk_.resize(width, kBlock);
+  q_.resize(1, bn);
+  const T inv_width = T(1) / T(width);
+  const T eps = T(spec_.layer_norm_eps);
+  const auto& gain = norm_.gain();
+  const auto& bias = norm_.bias();
+  const auto& hb = hidden_.b();
+  const auto wq = head_.w().row(0).transpose();
+  const T bq = head_.b()(0);
+  for (Eigen::Index k0 = 0; k0 < bn; k0 += kBlock) {
+    const Eigen::Index cols = std::min(kBlock, bn - k0);
+    auto te = te_blk_.leftCols(cols);
+    if (spec_.discrete()) {
+      for (Eigen::Index c = 0; c < cols; ++c) {
+        te.col(c) = embed_.w().col(ActionIndex(actions(0, k0 + c)));
+      }
+    } else {
+      MatMul<T>(embed_.w(), /*trans_a=*/false, actions.middleCols(k0, cols), /*trans_b=*/false, te);
+    }
+    for (Eigen::Index c = 0; c < cols; ++c) {
+      auto g = h_blk_.col(c);
+      g.noalias() =
+          x_.col((k0 + c) / n).cwiseProduct((te.col(c) + embed_.b()).array().tanh().matrix());
+      const T mean = g.sum() * inv_width;
+      g.array() -= mean;
+      const T inv = T(1) / std::sqrt(g.squaredNorm() * inv_width + eps);
+      g.array() = (g.array() * inv) * gain.array() + bias.array();
+    }
+    auto z = z_blk_.leftCols(cols);
+    if constexpr (std::is_same_v<T, float>) {
+      if (bf16_) {
+        packed_h_.Pack(h_blk_.leftCols(cols));
+        MatMulBf16(hidden_q_, packed_h_, z);
+      }
+    }
+    if (!bf16_) {
+      MatMul<T>(hidden_.w(), /*trans_a=*/false, h_blk_.leftCols(cols), /*trans_b=*/false, z);
+    }
+    for (Eigen::Index c = 0; c < cols; ++c) {
+      q_(0, k0 + c) = (z.col(c) + hb).cwiseMax(T(0)).dot(wq) + bq;
+    }
+  }
+  return q_;
+}
+
+template <typename T>
+void QNetwork<T>::CheckShapes(const ConstRef<T>& obs, const ConstRef<T>& actions, int n) const {
+  const Eigen::Index b = obs.cols(), bn = actions.cols();
+  if (n < 1 || bn != b * n || actions.rows() != spec_.action_rows() ||
+      obs.rows() != body_.in_size()) {
+    throw core::RuntimeError("QNetwork: shapes do not match (obs " + std::to_string(obs.rows()) +
+                             "x" + std::to_string(b) + ", actions " +
+                             std::to_string(actions.rows()) + "x" + std::to_string(bn) + ", n " +
+                             std::to_string(n) + ")");
+  }
 }
 
 template <typename T>
@@ -148,7 +314,7 @@ void QNetwork<T>::Backward(const ConstRef<T>& dq) {
   // hidden layer
   hidden_.Backward(h_, dz_, /*need_dx=*/false);
   dh_.resize(width, bn);
-  dh_.noalias() = hidden_.w().transpose() * dz_;
+  MatMul<T>(hidden_.w(), /*trans_a=*/true, dz_, /*trans_b=*/false, dh_);
 
   // LayerNorm parameters, then the gate: g = x_i ⊙ tanh(e_k)
   norm_.mutable_dgain().noalias() = (dh_.array() * xhat_.array()).matrix().rowwise().sum();
@@ -206,6 +372,7 @@ void QNetwork<T>::CopyParamsFrom(QNetwork& other) {
     }
   }
   CopyParamValues(other.params_, params_);
+  PackBf16();
 }
 
 template <typename T>
@@ -218,6 +385,7 @@ template <typename T>
 void QNetwork<T>::Load(core::Reader& in) {
   in.Tag("nn.qnetwork");
   LoadParams(in, Params());
+  PackBf16();
 }
 
 template <typename T>

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "algorithms/nn/dense.h"
+#include "algorithms/nn/gemm.h"
 #include "algorithms/nn/layer_norm.h"
 #include "algorithms/nn/mlp.h"
 #include "algorithms/nn/tensor.h"
@@ -59,6 +60,14 @@ class QNetwork {
   // LayerNorm, hidden, head. Valid while this network lives (also after copy-assignment to
   // it, which keeps the buffers).
   ParamList<T> Params();
+  // bf16 evaluation (float networks, libxsmm build): the state projection and the hidden layer
+  // multiply bf16-rounded weights and activations with fp32 accumulation; everything else,
+  // and the parameters themselves, stay fp32. Only Evaluate is allowed on such a network (the
+  // target network: no gradient flows through it). The rounded weights are refreshed by Init,
+  // CopyParamsFrom and Load; call SetBf16 again after changing parameters any other way.
+  void SetBf16(bool bf16);
+  bool bf16() const { return bf16_; }
+
   // Copies parameter values from `other` (same spec), e.g. the target-network sync.
   void CopyParamsFrom(QNetwork& other);
 
@@ -70,7 +79,10 @@ class QNetwork {
 
  private:
   const Mat<T>& Run(const ConstRef<T>& obs, const ConstRef<T>& actions, int n, bool training);
+  const Mat<T>& RunBlocked(const ConstRef<T>& obs, const ConstRef<T>& actions, int n);
+  void CheckShapes(const ConstRef<T>& obs, const ConstRef<T>& actions, int n) const;
   int ActionIndex(T value) const;
+  void PackBf16();
 
   QNetworkSpec spec_;
   Body<T> body_;
@@ -85,14 +97,19 @@ class QNetwork {
   Mat<T> te_;                         // H × B·n: tanh(e)
   Mat<T> xhat_;                       // H × B·n: normalized gate (training)
   Eigen::Matrix<T, 1, Eigen::Dynamic> inv_std_;
-  Mat<T> h_;                  // H × B·n: LayerNorm output
-  Mat<T> z_;                  // H × B·n: ReLU(Dense_H(h))
-  Mat<T> q_;                  // 1 × B·n
-  Mat<T> dz_, dh_, de_, dx_;  // gradients
+  Mat<T> h_;                       // H × B·n: LayerNorm output
+  Mat<T> z_;                       // H × B·n: ReLU(Dense_H(h))
+  Mat<T> q_;                       // 1 × B·n
+  Mat<T> dz_, dh_, de_, dx_;       // gradients
+  Mat<T> te_blk_, h_blk_, z_blk_;  // blocked evaluation: one block of columns each
   // cached views for CopyParamsFrom, built on first use; a copy of the network rebuilds them
   // because their owner is another object
   ParamList<T> params_;
   const QNetwork* params_owner_ = nullptr;
+  // bf16 evaluation: rounded weights and activations
+  bool bf16_ = false;
+  Bf16Weights state_proj_q_, hidden_q_;
+  Bf16Activations packed_features_, packed_h_;
 };
 
 }  // namespace qwr::nn

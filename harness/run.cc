@@ -11,6 +11,7 @@
 #include <mutex>
 #include <thread>
 
+#include "algorithms/nn/gemm.h"
 #include "algorithms/registry.h"
 #include "core/error.h"
 #include "core/hash.h"
@@ -27,7 +28,10 @@ namespace {
 
 constexpr std::string_view kCheckpointMagic = "qwr-checkpoint";
 // 2: the results version follows the code version
-constexpr uint64_t kCheckpointFormat = 2;
+// 3 adds the GEMM backend after the run's wall and CPU seconds
+constexpr uint64_t kCheckpointFormat = 3;
+// what format-2 checkpoints were computed with: every build before the backend existed
+constexpr std::string_view kLegacyGemmBackend = "eigen 3.4.0 -march=x86-64-v3 threads=1";
 
 double CpuSeconds() {
   timespec ts{};
@@ -40,6 +44,7 @@ std::string Host() { return core::CollectProvenance().host; }
 std::string ProvenanceText() {
   std::string out;
   for (const auto& [k, v] : core::CollectProvenance().Items()) out += k + "=" + v + "\n";
+  out += "gemm_backend=" + nn::GemmBackendString() + "\n";
   for (const char* var : {"SLURM_JOB_ID", "SLURM_ARRAY_JOB_ID", "SLURM_ARRAY_TASK_ID"}) {
     if (const char* value = std::getenv(var)) out += fmt::format("{}={}\n", var, value);
   }
@@ -65,6 +70,7 @@ void WriteCheckpoint(const std::string& path, const std::string& run_id,
   out.I64(core::kResultsVersion);
   out.F64(wall);
   out.F64(cpu);
+  out.Str(nn::GemmBackendString());
   experiment.Save(out);
   core::WriteFileAtomic(path, out.bytes());
 }
@@ -80,7 +86,7 @@ void ReadCheckpoint(const std::string& path, const std::string& run_id, Experime
     throw core::RuntimeError(path + " is not a qwr checkpoint");
   }
   const uint64_t format = in.U64();
-  if (format != kCheckpointFormat) {
+  if (format != kCheckpointFormat && format != 2) {
     // format 1 predates the results version: its runs computed results version 1
     in.Fail(fmt::format("checkpoint format {} is not this build's format {}{}", format,
                         kCheckpointFormat,
@@ -105,6 +111,17 @@ void ReadCheckpoint(const std::string& path, const std::string& run_id, Experime
   }
   wall = in.F64();
   cpu = in.F64();
+  // the same bits need the same matrix-product kernels: resume only under the backend (name,
+  // version, kernel ISA, threads) that wrote the checkpoint
+  const std::string backend = format == 2 ? std::string(kLegacyGemmBackend) : in.Str();
+  if (backend != nn::GemmBackendString()) {
+    in.Fail(
+        fmt::format("checkpoint computed with GEMM backend '{}', this binary uses '{}'; a "
+                    "run is resumed only under the backend that started it: use a build "
+                    "with that backend (-DQWR_PORTABLE=ON is Eigen) on a CPU with the same "
+                    "kernels",
+                    backend, nn::GemmBackendString()));
+  }
   experiment.Load(in);
   if (!in.AtEnd()) in.Fail("trailing bytes after the experiment state");
 }

@@ -111,6 +111,24 @@ ReportData LoadReportData(db::Store& store, const std::optional<std::string>& sw
     if (sweep && r.sweep != sweep) continue;
     data.runs.push_back(Convert(store, r));
   }
+  // runs computed with different matrix-product kernels or precision do not pool: when the
+  // loaded runs used more than one, every run's label names its own (runs stored before the
+  // backend was recorded computed with Eigen)
+  auto compute_of = [](const RunRecord& run) {
+    std::string backend = "eigen (unrecorded)";
+    for (const auto& [k, v] : run.provenance) {
+      if (k == "gemm_backend") backend = v;
+    }
+    const bool bf16 = run.settings.find("precision=bf16") != std::string::npos;
+    return backend + (bf16 ? ", bf16" : "");
+  };
+  std::set<std::string> computes;
+  for (const RunRecord& run : data.runs) computes.insert(compute_of(run));
+  if (computes.size() > 1) {
+    for (RunRecord& run : data.runs) {
+      run.label = fmt::format("{} [{}]", LabelOf(run), compute_of(run));
+    }
+  }
   // the builder lists envs and labels in first-appearance order: make it readable and stable
   std::stable_sort(data.runs.begin(), data.runs.end(), [](const RunRecord& a, const RunRecord& b) {
     return std::tie(a.suite, a.env, LabelOf(a), a.seed, a.run_id) <

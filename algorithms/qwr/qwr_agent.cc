@@ -40,6 +40,7 @@ QwrAgent::QwrAgent(const QwrSettings& settings, const core::Spaces& spaces, uint
       critic_eval_(MakeQSpec(settings, spaces)) {
   nn::ConfigureEigenForReproducibility();
   critic_.Init(init_rng_);
+  target_.SetBf16(s_.precision == Precision::kBf16);
   target_.CopyParamsFrom(critic_);
   critic_eval_.CopyParamsFrom(critic_);
   actor_opt_ = Optimizer::Adam(actor_.Params(), s_.actor_lr, s_.grad_clip);

@@ -45,7 +45,11 @@ const core::ParamSpec<QwrSettings>& QwrSpec() {
         .Int("normalizer_samples", &S::normalizer_samples, 0, 1 << 30,
              "observations fed to the running normalizer before it freezes")
         .Bool("target_cache", &S::target_cache,
-              "compute V_F of each buffer state once per target sync (not in the paper)");
+              "compute V_F of each buffer state once per target sync (not in the paper)")
+        .Enum("precision", &S::precision, {{"fp32", Precision::kFp32}, {"bf16", Precision::kBf16}},
+              "target-network evaluation: fp32, or bf16 operands with fp32 accumulation (needs "
+              "the default libxsmm build; not in the paper)")
+        .OmitDefault();
     DeclareObsNormParams(*s);
     DeclarePolicyParams(*s);
     return s;

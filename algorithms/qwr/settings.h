@@ -9,6 +9,10 @@
 
 namespace qwr::algorithms::qwr {
 
+// Arithmetic of the target network's evaluation: fp32, or bf16 operands with fp32 accumulation
+// (algorithms/nn/gemm.h; fp32 master weights, every other network fp32).
+enum class Precision { kFp32, kBf16 };
+
 // F over the sampled next-state Q values of the critic target.
 enum class Aggregate { kAvg, kMax, kLogSumExp };
 
@@ -41,6 +45,7 @@ struct QwrSettings {
   double obs_clip = 10;                     // clip of the normalized observations
   double obs_std_floor = 0.01;              // lower bound of the normalizer's std (xbpeng)
   bool target_cache = false;                // compute V_F of buffer states once per target sync
+  Precision precision = Precision::kFp32;   // target-network evaluation: fp32 or bf16
   // actor parameterization (see policy_settings.h)
   double policy_std = 0.4;                    // Gaussian std, fixed in the paper (trax)
   bool learned_std = false;                   // learn a state-independent log-std instead

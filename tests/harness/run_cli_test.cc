@@ -593,8 +593,8 @@ TEST_CASE("A checkpoint of another run or a truncated checkpoint exits 1 and rec
     CHECK(store.Evals(id_a).size() == 1);
   }
   SECTION(
-      "a checkpoint of another results version or format is refused, another code version "
-      "resumes") {
+      "a checkpoint of another results version, format or GEMM backend is refused, another code "
+      "version resumes") {
     // the same checkpoint with one header field changed
     const std::string state = CheckpointState(ckpt_a);
     core::Reader in(bytes_a, ckpt_a);
@@ -604,8 +604,12 @@ TEST_CASE("A checkpoint of another run or a truncated checkpoint exits 1 and rec
     const std::string version = in.Str();
     const int64_t results_version = in.I64();
     const double wall = in.F64(), cpu = in.F64();
-    enum Change { kResultsVersion, kFormat, kCodeVersion };
-    for (const Change change : {kResultsVersion, kFormat, kCodeVersion}) {
+    // the state begins with the GEMM backend's name (length-prefixed)
+    core::Reader state_in(state, ckpt_a);
+    const std::string backend = state_in.Str();
+    const std::string after_backend = state.substr(8 + backend.size());
+    enum Change { kResultsVersion, kFormat, kCodeVersion, kBackend };
+    for (const Change change : {kResultsVersion, kFormat, kBackend, kCodeVersion}) {
       INFO("change " << int(change));
       core::Writer out;
       out.Tag(magic);
@@ -615,7 +619,12 @@ TEST_CASE("A checkpoint of another run or a truncated checkpoint exits 1 and rec
       out.I64(change == kResultsVersion ? results_version + 1 : results_version);
       out.F64(wall);
       out.F64(cpu);
-      out.Raw(state.data(), state.size());
+      if (change == kBackend) {
+        out.Str("eigen 0.0 -march=other threads=1");
+        out.Raw(after_backend.data(), after_backend.size());
+      } else {
+        out.Raw(state.data(), state.size());
+      }
       core::WriteFileAtomic(ckpt_a, out.bytes());
       const Outcome again = RunQwr(QwrArgs(db, 1000, /*seed=*/1), dir);
       INFO(again.err);
@@ -628,7 +637,9 @@ TEST_CASE("A checkpoint of another run or a truncated checkpoint exits 1 and rec
         continue;
       }
       CHECK(again.exit_code == 1);
-      CHECK(again.err.find(change == kFormat ? "format" : "results version") != std::string::npos);
+      CHECK(again.err.find(change == kFormat    ? "format"
+                           : change == kBackend ? "GEMM backend 'eigen 0.0 -march=other"
+                                                : "results version") != std::string::npos);
       CHECK(store.Evals(id_a).size() == 1);
       CHECK(Slurp(ckpt_a) == out.bytes());
     }

@@ -5,6 +5,8 @@
 //   BM_CriticTargets/ours/<Env>  ComputeTargets only (on one fixed sampled batch)
 //   BM_ActorStep/ours/<Env>      ActorStep (sampling, critic evaluation, policy update)
 //   BM_Gemm/<m>x<k>x<n>          Eigen float C(m×n) = A(m×k) · B(k×n)
+//   BM_BackendGemm/<m>x<k>x<n>   the same product through the networks' GEMM backend
+//   .../ours_bf16/<Env>          CriticStep and CriticTargets with precision = bf16
 //
 // <Env> is HalfCheetah (obs 17, action 6) or Humanoid (obs 376, action 17). The replay buffer
 // holds 50,000 random steps of that shape in episodes of 1000 steps, each ending in a time-limit
@@ -16,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "algorithms/nn/gemm.h"
 #include "algorithms/qwr/qwr_agent.h"
 #include "algorithms/replay/replay_buffer.h"
 #include "core/rng.h"
@@ -120,11 +123,17 @@ std::unique_ptr<Fixture> MakeFixture(const EnvShape& e, const QwrSettings& setti
   return f;
 }
 
-// one fixture per shape, built on first use and shared by the benchmarks of that shape
-Fixture& FixtureFor(const EnvShape& e) {
-  static std::unique_ptr<Fixture> half_cheetah, humanoid;
-  std::unique_ptr<Fixture>& f = e.obs == kHalfCheetah.obs ? half_cheetah : humanoid;
-  if (!f) f = MakeFixture(e);
+// one fixture per shape and precision, built on first use and shared by the benchmarks of that
+// shape
+Fixture& FixtureFor(const EnvShape& e, Precision precision = Precision::kFp32) {
+  static std::unique_ptr<Fixture> fixtures[2][2];
+  std::unique_ptr<Fixture>& f =
+      fixtures[e.obs == kHalfCheetah.obs ? 0 : 1][precision == Precision::kBf16 ? 1 : 0];
+  if (!f) {
+    QwrSettings s;
+    s.precision = precision;
+    f = MakeFixture(e, s);
+  }
   return *f;
 }
 
@@ -135,8 +144,8 @@ void SetRate(benchmark::State& state, double flops_per_iteration) {
   state.counters["GFLOP_per_step"] = flops_per_iteration * 1e-9;
 }
 
-void BM_CriticStep(benchmark::State& state, EnvShape e) {
-  Fixture& f = FixtureFor(e);
+void BM_CriticStep(benchmark::State& state, EnvShape e, Precision precision) {
+  Fixture& f = FixtureFor(e, precision);
   for (auto _ : state) {
     f.agent->SampleCriticBatch(*f.buffer);
     f.agent->ComputeTargets(*f.buffer);
@@ -145,8 +154,8 @@ void BM_CriticStep(benchmark::State& state, EnvShape e) {
   SetRate(state, CriticStepFlops(f.settings, e));
 }
 
-void BM_CriticTargets(benchmark::State& state, EnvShape e) {
-  Fixture& f = FixtureFor(e);
+void BM_CriticTargets(benchmark::State& state, EnvShape e, Precision precision) {
+  Fixture& f = FixtureFor(e, precision);
   f.agent->SampleCriticBatch(*f.buffer);
   for (auto _ : state) {
     f.agent->ComputeTargets(*f.buffer);
@@ -180,6 +189,22 @@ void Gemm(benchmark::State& state, int m, int k, int n, bool pinned) {
 }
 
 void BM_Gemm(benchmark::State& state, int m, int k, int n) { Gemm(state, m, k, n, true); }
+
+// the same product through the networks' backend (algorithms/nn/gemm.h): the best single-thread
+// sgemm of this build (libxsmm; Eigen in the portable build), the reference for "% of GEMM"
+void BM_BackendGemm(benchmark::State& state, int m, int k, int n) {
+  core::Rng rng(/*seed=*/3);
+  Matf a(m, k), b(k, n), c(m, n);
+  for (Eigen::Index i = 0; i < a.size(); ++i) a.data()[i] = static_cast<float>(rng.Normal());
+  for (Eigen::Index i = 0; i < b.size(); ++i) b.data()[i] = static_cast<float>(rng.Normal());
+  for (auto _ : state) {
+    nn::MatMul<float>(a, /*trans_a=*/false, b, /*trans_b=*/false, c);
+    benchmark::DoNotOptimize(c.data());
+    benchmark::ClobberMemory();
+  }
+  SetRate(state, 2.0 * m * n * k);
+  state.SetLabel(nn::GemmBackendString());
+}
 void BM_GemmCpuCache(benchmark::State& state, int m, int k, int n) { Gemm(state, m, k, n, false); }
 
 // registered by hand: names keep their '/' exactly, and the CPU-cache GEMM runs first (before
@@ -260,10 +285,21 @@ void RegisterAll() {
       ->Unit(benchmark::kMillisecond);
   for (const EnvShape& e : {kHalfCheetah, kHumanoid}) {
     const std::string env = e.name;
-    benchmark::RegisterBenchmark(("BM_CriticStep/ours/" + env).c_str(), BM_CriticStep, e)
+    benchmark::RegisterBenchmark(("BM_CriticStep/ours/" + env).c_str(), BM_CriticStep, e,
+                                 Precision::kFp32)
         ->Unit(benchmark::kMillisecond);
-    benchmark::RegisterBenchmark(("BM_CriticTargets/ours/" + env).c_str(), BM_CriticTargets, e)
+    benchmark::RegisterBenchmark(("BM_CriticTargets/ours/" + env).c_str(), BM_CriticTargets, e,
+                                 Precision::kFp32)
         ->Unit(benchmark::kMillisecond);
+    // precision = bf16 (the target network's evaluation), where the build has bf16 kernels
+    if (nn::HaveBf16Gemm()) {
+      benchmark::RegisterBenchmark(("BM_CriticStep/ours_bf16/" + env).c_str(), BM_CriticStep, e,
+                                   Precision::kBf16)
+          ->Unit(benchmark::kMillisecond);
+      benchmark::RegisterBenchmark(("BM_CriticTargets/ours_bf16/" + env).c_str(), BM_CriticTargets,
+                                   e, Precision::kBf16)
+          ->Unit(benchmark::kMillisecond);
+    }
     benchmark::RegisterBenchmark(("BM_ActorStep/ours/" + env).c_str(), BM_ActorStep, e)
         ->Unit(benchmark::kMillisecond);
   }
@@ -274,6 +310,9 @@ void RegisterAll() {
     const std::string name =
         "BM_Gemm/" + std::to_string(m[0]) + "x" + std::to_string(m[1]) + "x" + std::to_string(m[2]);
     benchmark::RegisterBenchmark(name.c_str(), BM_Gemm, m[0], m[1], m[2])
+        ->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark(("BM_BackendGemm/" + name.substr(8)).c_str(), BM_BackendGemm, m[0],
+                                 m[1], m[2])
         ->Unit(benchmark::kMillisecond);
   }
 }

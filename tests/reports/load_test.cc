@@ -313,5 +313,39 @@ TEST_CASE("Runs of another results version form groups of their own, labelled by
   CHECK(labels["Ring-QWR-LSE-1"] == "QWR-LSE [results v1]");
 }
 
+TEST_CASE("Runs of different GEMM backends or precisions are labelled apart, one backend is not") {
+  const fs::path dir = TempDir("load_backends");
+  fs::create_directories(dir);
+  const std::string version = "results_version=" + std::to_string(core::kResultsVersion) + "\n";
+  {
+    db::Store store = db::Store::Open((dir / "one.sqlite").string());
+    for (uint64_t seed : {0, 1}) {
+      AddRun(store, "Ring", "QWR-LSE", seed, {1, 2, 3}, db::RunStatus::kDone, "v");
+      store.SetProvenance("Ring-QWR-LSE-" + std::to_string(seed),
+                          version + "gemm_backend=libxsmm 1.17 cpx threads=1\n");
+    }
+    for (const RunRecord& r : LoadReportData(store, std::nullopt).runs) CHECK(r.label == "QWR-LSE");
+  }
+  db::Store store = db::Store::Open((dir / "mixed.sqlite").string());
+  for (uint64_t seed : {0, 1, 2}) {
+    AddRun(store, "Ring", "QWR-LSE", seed, {1, 2, 3}, db::RunStatus::kDone, "v");
+  }
+  store.SetProvenance("Ring-QWR-LSE-0", version + "gemm_backend=libxsmm 1.17 cpx threads=1\n");
+  store.SetProvenance("Ring-QWR-LSE-1", version);  // stored before the backend was recorded
+  store.SetProvenance("Ring-QWR-LSE-2", version + "gemm_backend=libxsmm 1.17 cpx threads=1\n");
+  // the same cell computed with precision = bf16 (its own run id)
+  db::RunRecord bf16 = *store.GetRun("Ring-QWR-LSE-2");
+  bf16.run_id = "Ring-QWR-LSE-2-bf16";
+  bf16.settings += "precision=bf16\n";
+  store.UpsertRun(bf16);
+  store.SetProvenance(bf16.run_id, version + "gemm_backend=libxsmm 1.17 cpx threads=1\n");
+  std::map<std::string, std::string> labels;
+  for (const RunRecord& r : LoadReportData(store, std::nullopt).runs) labels[r.run_id] = r.label;
+  CHECK(labels["Ring-QWR-LSE-0"] == "QWR-LSE [libxsmm 1.17 cpx threads=1]");
+  CHECK(labels["Ring-QWR-LSE-1"] == "QWR-LSE [eigen (unrecorded)]");
+  CHECK(labels["Ring-QWR-LSE-2"] == "QWR-LSE [libxsmm 1.17 cpx threads=1]");
+  CHECK(labels["Ring-QWR-LSE-2-bf16"] == "QWR-LSE [libxsmm 1.17 cpx threads=1, bf16]");
+}
+
 }  // namespace
 }  // namespace qwr::reports

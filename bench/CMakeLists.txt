@@ -40,7 +40,11 @@ if(NOT TARGET PkgConfig::libxsmm)
 endif()
 find_library(QWR_XSMMNOBLAS_LIB xsmmnoblas)
 if(TARGET PkgConfig::libxsmm AND QWR_XSMMNOBLAS_LIB)
-  target_link_libraries(gemm_backend_benchmark PRIVATE PkgConfig::libxsmm ${QWR_XSMMNOBLAS_LIB})
+  # libxsmm's BLAS fallbacks resolve to OpenBLAS when it is linked, else to libxsmm's stubs
+  target_link_libraries(gemm_backend_benchmark PRIVATE PkgConfig::libxsmm)
+  if(NOT QWR_BENCH_OPENBLAS_LIB)
+    target_link_libraries(gemm_backend_benchmark PRIVATE ${QWR_XSMMNOBLAS_LIB})
+  endif()
   target_compile_definitions(gemm_backend_benchmark PRIVATE QWR_BENCH_HAVE_LIBXSMM=1)
 endif()
 

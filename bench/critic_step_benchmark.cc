@@ -154,6 +154,21 @@ void BM_CriticStep(benchmark::State& state, EnvShape e, Precision precision) {
   SetRate(state, CriticStepFlops(f.settings, e));
 }
 
+// the critic step with the products on `threads` GEMM threads (qwr run --threads); the bits are
+// those of one thread. On a machine whose cores are busy with other work this measures the
+// contention, not the scaling: read it next to the 1-thread row of the same run.
+void BM_CriticStepThreads(benchmark::State& state, EnvShape e, int threads) {
+  Fixture& f = FixtureFor(e);
+  nn::SetGemmThreads(threads);
+  for (auto _ : state) {
+    f.agent->SampleCriticBatch(*f.buffer);
+    f.agent->ComputeTargets(*f.buffer);
+    benchmark::DoNotOptimize(f.agent->UpdateCritic(*f.buffer));
+  }
+  nn::SetGemmThreads(1);
+  SetRate(state, CriticStepFlops(f.settings, e));
+}
+
 void BM_CriticTargets(benchmark::State& state, EnvShape e, Precision precision) {
   Fixture& f = FixtureFor(e, precision);
   f.agent->SampleCriticBatch(*f.buffer);
@@ -291,6 +306,15 @@ void RegisterAll() {
     benchmark::RegisterBenchmark(("BM_CriticTargets/ours/" + env).c_str(), BM_CriticTargets, e,
                                  Precision::kFp32)
         ->Unit(benchmark::kMillisecond);
+    if (nn::GemmBackend().name == "libxsmm") {
+      for (int threads : {1, 2}) {
+        benchmark::RegisterBenchmark(
+            ("BM_CriticStep/ours/" + env + "/threads:" + std::to_string(threads)).c_str(),
+            BM_CriticStepThreads, e, threads)
+            ->Unit(benchmark::kMillisecond)
+            ->UseRealTime();
+      }
+    }
     // precision = bf16 (the target network's evaluation), where the build has bf16 kernels
     if (nn::HaveBf16Gemm()) {
       benchmark::RegisterBenchmark(("BM_CriticStep/ours_bf16/" + env).c_str(), BM_CriticStep, e,

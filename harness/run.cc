@@ -196,6 +196,8 @@ ResolvedRun ResolveRun(const RunOptions& options) {
 
 int TrainRun(const RunOptions& options) {
   const ResolvedRun r = ResolveRun(options);
+  // before anything is stored: the thread count is part of the recorded GEMM backend
+  nn::SetGemmThreads(options.threads);
   core::InstallStopHandlers();
   db::Store store = db::Store::Open(options.db_path);
 

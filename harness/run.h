@@ -26,6 +26,7 @@ struct RunOptions {
   int eval_episodes = 10;
   double stale_lease_seconds = 120;  // a lease whose heartbeat is older is taken over
   bool quiet = false;                // no progress output
+  int threads = 1;                   // GEMM threads of this run (nn::SetGemmThreads)
 };
 
 // What a run resolves to before anything is written.

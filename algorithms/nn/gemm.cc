@@ -1,7 +1,10 @@
 #include "algorithms/nn/gemm.h"
 
 #include <algorithm>
+#include <condition_variable>
 #include <cstring>
+#include <mutex>
+#include <thread>
 #include <type_traits>
 
 #include "core/error.h"
@@ -12,6 +15,88 @@
 
 namespace qwr::nn {
 namespace {
+
+// a fixed set of worker threads; each ParallelFor is one generation of work
+class Pool {
+ public:
+  ~Pool() { Resize(1); }
+  int size() const { return size_; }
+  void Resize(int threads) {
+    {
+      std::lock_guard lock(mutex_);
+      stop_ = true;
+      ++generation_;
+    }
+    wake_.notify_all();
+    for (auto& t : workers_) t.join();
+    workers_.clear();
+    stop_ = false;
+    size_ = threads;
+    for (int w = 1; w < threads; ++w) {
+      workers_.emplace_back([this, w, start = generation_] { Work(w, start); });
+    }
+  }
+  void Run(Eigen::Index count, void (*fn)(void*, int, Eigen::Index, Eigen::Index), void* ctx) {
+    {
+      std::lock_guard lock(mutex_);
+      fn_ = fn;
+      ctx_ = ctx;
+      count_ = count;
+      pending_ = size_ - 1;
+      ++generation_;
+    }
+    wake_.notify_all();
+    RunPart(0);
+    std::unique_lock lock(mutex_);
+    done_.wait(lock, [this] { return pending_ == 0; });
+  }
+
+ private:
+  void RunPart(int worker) {
+    const Eigen::Index per = (count_ + size_ - 1) / size_;
+    const Eigen::Index begin = std::min(count_, per * worker);
+    const Eigen::Index end = std::min(count_, begin + per);
+    if (begin < end) fn_(ctx_, worker, begin, end);
+  }
+  void Work(int worker, uint64_t seen) {
+    in_worker = true;
+    for (;;) {
+      {
+        std::unique_lock lock(mutex_);
+        wake_.wait(lock, [&] { return generation_ != seen; });
+        seen = generation_;
+        if (stop_) return;
+      }
+      RunPart(worker);
+      {
+        std::lock_guard lock(mutex_);
+        --pending_;
+      }
+      done_.notify_one();
+    }
+  }
+
+ public:
+  static thread_local bool in_worker;
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable wake_, done_;
+  std::vector<std::thread> workers_;
+  int size_ = 1;
+  bool stop_ = false;
+  uint64_t generation_ = 0;
+  int pending_ = 0;
+  void (*fn_)(void*, int, Eigen::Index, Eigen::Index) = nullptr;
+  void* ctx_ = nullptr;
+  Eigen::Index count_ = 0;
+};
+thread_local bool Pool::in_worker = false;
+
+Pool& ThePool() {
+  static Pool pool;
+  return pool;
+}
 
 // Eigen's products, written exactly as the layers wrote them before the backend existed, so
 // that the portable build keeps its bits
@@ -83,13 +168,29 @@ bool XsmmMatMul(const ConstRef<float>& a, bool trans_a, const ConstRef<float>& b
       rest == 0 ? kernel
                 : libxsmm_smmdispatch(m, rest, k, &lda, &ldb, &ldc, &alpha, &beta, &flags, nullptr);
   if (kernel == nullptr || tail == nullptr) return false;
-  for (libxsmm_blasint j = 0; j < n; j += full) {
-    const libxsmm_blasint cols = std::min(full, n - j);
-    // column j of op(B): column j of B, or row j of Bᵀ's storage
-    const float* b_ptr = trans_b ? b.data() + j : b.data() + j * ldb;
-    (cols == full ? kernel : tail)(a_ptr, b_ptr, c.data() + j * ldc);
-    if (epilogue != nullptr) (*epilogue)(j, j + cols);
-  }
+  struct Job {
+    libxsmm_smmfunction kernel, tail;
+    const float *a, *b;
+    float* c;
+    libxsmm_blasint n, full, ldb, ldc;
+    bool trans_b;
+    ColumnEpilogue<float>* epilogue;
+  } job{kernel, tail, a_ptr, b.data(), c.data(), n, full, ldb, ldc, trans_b, epilogue};
+  const Eigen::Index blocks = (n + full - 1) / full;
+  ParallelFor(
+      blocks,
+      [](void* ctx, int, Eigen::Index first, Eigen::Index last) {
+        const Job& t = *static_cast<const Job*>(ctx);
+        for (Eigen::Index blk = first; blk < last; ++blk) {
+          const libxsmm_blasint j = static_cast<libxsmm_blasint>(blk) * t.full;
+          const libxsmm_blasint cols = std::min(t.full, t.n - j);
+          // column j of op(B): column j of B, or row j of Bᵀ's storage
+          const float* b_ptr = t.trans_b ? t.b + j : t.b + j * t.ldb;
+          (cols == t.full ? t.kernel : t.tail)(t.a, b_ptr, t.c + j * t.ldc);
+          if (t.epilogue != nullptr) (*t.epilogue)(j, j + cols);
+        }
+      },
+      &job);
   return true;
 }
 #endif
@@ -109,8 +210,37 @@ GemmBackendInfo GemmBackend() {
                  "." + std::to_string(EIGEN_MINOR_VERSION);
   info.kernel = QWR_GEMM_ISA;
 #endif
-  info.threads = 1;
+  info.threads = GemmThreads();
   return info;
+}
+
+void SetGemmThreads(int threads) {
+  if (threads < 1 || threads > 256) {
+    throw core::UsageError("threads must be in [1, 256], got " + std::to_string(threads));
+  }
+#if !QWR_GEMM_LIBXSMM
+  if (threads != 1) {
+    throw core::UsageError(
+        "threads > 1 needs the libxsmm GEMM backend (this build is Eigen, "
+        "-DQWR_PORTABLE=ON, single-threaded)");
+  }
+#endif
+  if (threads != ThePool().size()) ThePool().Resize(threads);
+}
+
+int GemmThreads() { return ThePool().size(); }
+
+void ParallelFor(Eigen::Index count, void (*fn)(void*, int, Eigen::Index, Eigen::Index),
+                 void* ctx) {
+  Pool& pool = ThePool();
+  if (pool.size() == 1 || Pool::in_worker || count <= 1) {
+    if (count > 0) fn(ctx, 0, 0, count);
+    return;
+  }
+  // the caller works as worker 0: products it starts inside run inline too
+  Pool::in_worker = true;
+  pool.Run(count, fn, ctx);
+  Pool::in_worker = false;
 }
 
 std::string GemmBackendString() {

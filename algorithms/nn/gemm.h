@@ -29,9 +29,22 @@ GemmBackendInfo GemmBackend();
 // "name version kernel threads=N": one string for provenance and checkpoints.
 std::string GemmBackendString();
 
+// Threads of the blocked backend's products (default 1; `qwr run --threads N`). Work is split
+// by whole blocks of columns and every column is computed by the same kernel whatever the
+// thread count, so the bits do not depend on it. Call between products, never during one.
+// Eigen's build stays at 1 thread (UsageError for more).
+void SetGemmThreads(int threads);
+int GemmThreads();
+
+// Runs fn(ctx, worker, begin, end) over contiguous parts of [0, count), one part per thread
+// (worker 0 is the caller), and returns when all are done. Inside a worker it runs inline.
+// Allocation-free after the threads exist.
+void ParallelFor(Eigen::Index count, void (*fn)(void*, int, Eigen::Index, Eigen::Index), void* ctx);
+
 // Called with a half-open range [begin, end) of columns of the destination once they hold
 // their final product, so that per-column passes run while the block is still in cache.
-// Every column is passed exactly once, in increasing order.
+// Every column is passed exactly once; in increasing order with one thread, and with more
+// threads from several threads at once (for disjoint columns).
 template <typename T>
 class ColumnEpilogue {
  public:

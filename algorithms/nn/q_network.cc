@@ -224,12 +224,39 @@ const Mat<T>& QNetwork<T>::RunBlocked(const ConstRef<T>& obs, const ConstRef<T>&
   x_.colwise() += state_proj_.b();
 
   // action part per block of columns: embedding + tanh, gate + LayerNorm, hidden + ReLU and the
-  // head, each on a width × kBlock block that stays in L1/L2 (no width × B·n matrix is written)
-  constexpr Eigen::Index kBlock = 64;
-  te_blk_.resize(width, kBlock);
-  h_blk_.resize(width, kBlock);
-  z_blk_.resize(width, kBlock);
+  // head, each on a width × kBlock block that stays in L1/L2 (no width × B·n matrix is written);
+  // blocks are split over the GEMM threads, each with its own workspace
+  if (spec_.discrete()) {
+    for (Eigen::Index k = 0; k < bn; ++k) ActionIndex(actions(0, k));  // throws on bad input
+  }
+  const int threads = GemmThreads();
+  if (static_cast<int>(blocks_.size()) < threads) blocks_.resize(threads);
   q_.resize(1, bn);
+  struct Job {
+    QNetwork* net;
+    const ConstRef<T>* actions;
+    int n;
+    Eigen::Index bn;
+  } job{this, &actions, n, bn};
+  ParallelFor((bn + kEvalBlock - 1) / kEvalBlock,
+              [](void* ctx, int worker, Eigen::Index first, Eigen::Index last) {
+                const Job& j = *static_cast<const Job*>(ctx);
+                for (Eigen::Index blk = first; blk < last; ++blk) {
+                  j.net->EvalBlock(j.net->blocks_[worker], *j.actions, j.n, blk * kEvalBlock,
+                                   std::min(kEvalBlock, j.bn - blk * kEvalBlock));
+                }
+              },
+              &job);
+  return q_;
+}
+
+template <typename T>
+void QNetwork<T>::EvalBlock(BlockWorkspace& w, const ConstRef<T>& actions, int n, Eigen::Index k0,
+                            Eigen::Index cols) {
+  const Eigen::Index width = spec_.width;
+  w.te.resize(width, kEvalBlock);
+  w.h.resize(width, kEvalBlock);
+  w.z.resize(width, kEvalBlock);
   const T inv_width = T(1) / T(width);
   const T eps = T(spec_.layer_norm_eps);
   const auto& gain = norm_.gain();
@@ -237,40 +264,34 @@ const Mat<T>& QNetwork<T>::RunBlocked(const ConstRef<T>& obs, const ConstRef<T>&
   const auto& hb = hidden_.b();
   const auto wq = head_.w().row(0).transpose();
   const T bq = head_.b()(0);
-  for (Eigen::Index k0 = 0; k0 < bn; k0 += kBlock) {
-    const Eigen::Index cols = std::min(kBlock, bn - k0);
-    auto te = te_blk_.leftCols(cols);
-    if (spec_.discrete()) {
-      for (Eigen::Index c = 0; c < cols; ++c) {
-        te.col(c) = embed_.w().col(ActionIndex(actions(0, k0 + c)));
-      }
-    } else {
-      MatMul<T>(embed_.w(), /*trans_a=*/false, actions.middleCols(k0, cols), /*trans_b=*/false, te);
-    }
+  auto te = w.te.leftCols(cols);
+  if (spec_.discrete()) {
     for (Eigen::Index c = 0; c < cols; ++c) {
-      auto g = h_blk_.col(c);
-      g.noalias() =
-          x_.col((k0 + c) / n).cwiseProduct((te.col(c) + embed_.b()).array().tanh().matrix());
-      const T mean = g.sum() * inv_width;
-      g.array() -= mean;
-      const T inv = T(1) / std::sqrt(g.squaredNorm() * inv_width + eps);
-      g.array() = (g.array() * inv) * gain.array() + bias.array();
+      te.col(c) = embed_.w().col(static_cast<Eigen::Index>(std::lround(actions(0, k0 + c))));
     }
-    auto z = z_blk_.leftCols(cols);
-    if constexpr (std::is_same_v<T, float>) {
-      if (bf16_) {
-        packed_h_.Pack(h_blk_.leftCols(cols));
-        MatMulBf16(hidden_q_, packed_h_, z);
-      }
-    }
-    if (!bf16_) {
-      MatMul<T>(hidden_.w(), /*trans_a=*/false, h_blk_.leftCols(cols), /*trans_b=*/false, z);
-    }
-    for (Eigen::Index c = 0; c < cols; ++c) {
-      q_(0, k0 + c) = (z.col(c) + hb).cwiseMax(T(0)).dot(wq) + bq;
+  } else {
+    MatMul<T>(embed_.w(), /*trans_a=*/false, actions.middleCols(k0, cols), /*trans_b=*/false, te);
+  }
+  for (Eigen::Index c = 0; c < cols; ++c) {
+    auto g = w.h.col(c);
+    g.noalias() =
+        x_.col((k0 + c) / n).cwiseProduct((te.col(c) + embed_.b()).array().tanh().matrix());
+    const T mean = g.sum() * inv_width;
+    g.array() -= mean;
+    const T inv = T(1) / std::sqrt(g.squaredNorm() * inv_width + eps);
+    g.array() = (g.array() * inv) * gain.array() + bias.array();
+  }
+  auto z = w.z.leftCols(cols);
+  if constexpr (std::is_same_v<T, float>) {
+    if (bf16_) {
+      w.packed_h.Pack(w.h.leftCols(cols));
+      MatMulBf16(hidden_q_, w.packed_h, z);
     }
   }
-  return q_;
+  if (!bf16_) MatMul<T>(hidden_.w(), /*trans_a=*/false, w.h.leftCols(cols), /*trans_b=*/false, z);
+  for (Eigen::Index c = 0; c < cols; ++c) {
+    q_(0, k0 + c) = (z.col(c) + hb).cwiseMax(T(0)).dot(wq) + bq;
+  }
 }
 
 template <typename T>

@@ -79,7 +79,15 @@ class QNetwork {
 
  private:
   const Mat<T>& Run(const ConstRef<T>& obs, const ConstRef<T>& actions, int n, bool training);
+  // blocked evaluation: columns per block, and one workspace per GEMM thread
+  static constexpr Eigen::Index kEvalBlock = 64;
+  struct BlockWorkspace {
+    Mat<T> te, h, z;
+    Bf16Activations packed_h;
+  };
   const Mat<T>& RunBlocked(const ConstRef<T>& obs, const ConstRef<T>& actions, int n);
+  void EvalBlock(BlockWorkspace& w, const ConstRef<T>& actions, int n, Eigen::Index k0,
+                 Eigen::Index cols);
   void CheckShapes(const ConstRef<T>& obs, const ConstRef<T>& actions, int n) const;
   int ActionIndex(T value) const;
   void PackBf16();
@@ -97,11 +105,11 @@ class QNetwork {
   Mat<T> te_;                         // H × B·n: tanh(e)
   Mat<T> xhat_;                       // H × B·n: normalized gate (training)
   Eigen::Matrix<T, 1, Eigen::Dynamic> inv_std_;
-  Mat<T> h_;                       // H × B·n: LayerNorm output
-  Mat<T> z_;                       // H × B·n: ReLU(Dense_H(h))
-  Mat<T> q_;                       // 1 × B·n
-  Mat<T> dz_, dh_, de_, dx_;       // gradients
-  Mat<T> te_blk_, h_blk_, z_blk_;  // blocked evaluation: one block of columns each
+  Mat<T> h_;                            // H × B·n: LayerNorm output
+  Mat<T> z_;                            // H × B·n: ReLU(Dense_H(h))
+  Mat<T> q_;                            // 1 × B·n
+  Mat<T> dz_, dh_, de_, dx_;            // gradients
+  std::vector<BlockWorkspace> blocks_;  // blocked evaluation
   // cached views for CopyParamsFrom, built on first use; a copy of the network rebuilds them
   // because their owner is another object
   ParamList<T> params_;

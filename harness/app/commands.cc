@@ -97,6 +97,11 @@ void AddRunFlags(CLI::App* sub, harness::RunOptions& o, std::vector<std::string>
   sub->add_option("--eval-episodes", o.eval_episodes, "evaluation episodes per iteration")
       ->capture_default_str();
   sub->add_flag("--quiet", o.quiet, "no progress output");
+  sub->add_option("--threads", o.threads,
+                  "threads of the matrix products of this run (a run resumes only with its "
+                  "own count; sweeps run one thread per cell)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 256));
 }
 
 harness::RunOptions Finish(harness::RunOptions o, const std::vector<std::string>& sets,

@@ -66,6 +66,22 @@ TEST_CASE("Same build, same seed: the same bits after critic and actor steps") {
   }
 }
 
+// work is split by whole column blocks, so the thread count does not change a single bit
+TEST_CASE("Two GEMM threads give the bits of one") {
+  if (nn::GemmBackend().name != "libxsmm") {
+    CHECK_THROWS_WITH(nn::SetGemmThreads(2), Catch::Contains("libxsmm"));
+    return;
+  }
+  const uint64_t one = TrainedHash(Precision::kFp32);
+  nn::SetGemmThreads(2);
+  CHECK(nn::GemmBackendString().find("threads=2") != std::string::npos);
+  const uint64_t two = TrainedHash(Precision::kFp32);
+  const uint64_t two_bf16 = TrainedHash(Precision::kBf16);
+  nn::SetGemmThreads(1);
+  CHECK(one == two);
+  CHECK(two_bf16 == TrainedHash(Precision::kBf16));
+}
+
 TEST_CASE("precision enters the settings text only when it is bf16") {
   const auto& spec = QwrSpec();
   QwrSettings s;

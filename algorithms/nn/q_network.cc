@@ -274,8 +274,13 @@ void QNetwork<T>::EvalBlock(BlockWorkspace& w, const ConstRef<T>& actions, int n
   }
   for (Eigen::Index c = 0; c < cols; ++c) {
     auto g = w.h.col(c);
-    g.noalias() =
-        x_.col((k0 + c) / n).cwiseProduct((te.col(c) + embed_.b()).array().tanh().matrix());
+    // the discrete embedding is a lookup without bias (as in Run)
+    if (spec_.discrete()) {
+      g.noalias() = x_.col((k0 + c) / n).cwiseProduct(te.col(c).array().tanh().matrix());
+    } else {
+      g.noalias() =
+          x_.col((k0 + c) / n).cwiseProduct((te.col(c) + embed_.b()).array().tanh().matrix());
+    }
     const T mean = g.sum() * inv_width;
     g.array() -= mean;
     const T inv = T(1) / std::sqrt(g.squaredNorm() * inv_width + eps);

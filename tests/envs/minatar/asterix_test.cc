@@ -2,7 +2,7 @@
 
 #include <catch2/catch.hpp>
 
-#include "tests/envs/minatar/env_checks.h"
+#include "tests/envs/env_checks.h"
 #include "tests/envs/minatar/minatar_test_util.h"
 
 namespace qwr::envs {
@@ -96,10 +96,6 @@ TEST_CASE("Asterix keeps the player within rows 1 to 8") {
     Act(env, kDown);
   }
   CHECK(s.player_y == 8);
-}
-
-TEST_CASE("Asterix passes the shared environment properties") {
-  testing::CheckEnvProperties([] { return std::make_unique<Asterix>(); });
 }
 
 TEST_CASE("Asterix truncates at 2000 steps when every entity is turned into gold") {

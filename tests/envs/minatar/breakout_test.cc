@@ -2,7 +2,7 @@
 
 #include <catch2/catch.hpp>
 
-#include "tests/envs/minatar/env_checks.h"
+#include "tests/envs/env_checks.h"
 #include "tests/envs/minatar/minatar_test_util.h"
 
 namespace qwr::envs {
@@ -118,10 +118,6 @@ TEST_CASE("Breakout refills the bricks when the ball reaches row 9 with none lef
   Act(env, kNoop);
   CHECK(ChannelCount(env, /*channel=*/3) == 30);
   for (int c = 0; c < 10; ++c) CHECK(s.bricks[1][c] == 1);
-}
-
-TEST_CASE("Breakout passes the shared environment properties") {
-  testing::CheckEnvProperties([] { return std::make_unique<Breakout>(); });
 }
 
 TEST_CASE("Breakout truncates at 2000 steps when the paddle follows the ball") {

@@ -3,7 +3,6 @@
 #include <catch2/catch.hpp>
 #include <cstdlib>
 
-#include "tests/envs/minatar/env_checks.h"
 #include "tests/envs/minatar/minatar_test_util.h"
 
 namespace qwr::envs {
@@ -132,10 +131,6 @@ TEST_CASE("Freeway marks each car's trail in its speed channel behind it") {
   CHECK(Cell(env, /*channel=*/4, /*row=*/1, /*column=*/9) == 1.0);
   CHECK(Cell(env, /*channel=*/1, /*row=*/2, /*column=*/5) == 1.0);
   CHECK(Cell(env, /*channel=*/6, /*row=*/2, /*column=*/6) == 1.0);
-}
-
-TEST_CASE("Freeway passes the shared environment properties") {
-  testing::CheckEnvProperties([] { return std::make_unique<Freeway>(); });
 }
 
 }  // namespace

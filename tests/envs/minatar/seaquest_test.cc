@@ -2,7 +2,7 @@
 
 #include <catch2/catch.hpp>
 
-#include "tests/envs/minatar/env_checks.h"
+#include "tests/envs/env_checks.h"
 #include "tests/envs/minatar/minatar_test_util.h"
 
 namespace qwr::envs {
@@ -163,10 +163,6 @@ TEST_CASE("Seaquest's friendly bullet kills a fish and scores") {
   CHECK(r.reward == 1.0);
   CHECK(s.e_fish.empty());
   CHECK(s.f_bullets.empty());
-}
-
-TEST_CASE("Seaquest passes the shared environment properties") {
-  testing::CheckEnvProperties([] { return std::make_unique<Seaquest>(); });
 }
 
 TEST_CASE("Seaquest truncates at 2000 steps when the sub stays on the surface") {

@@ -2,7 +2,7 @@
 
 #include <catch2/catch.hpp>
 
-#include "tests/envs/minatar/env_checks.h"
+#include "tests/envs/env_checks.h"
 #include "tests/envs/minatar/minatar_test_util.h"
 
 namespace qwr::envs {
@@ -125,10 +125,6 @@ TEST_CASE("SpaceInvaders refills a cleared wave and ramps its speed") {
   CHECK(ChannelCount(env, /*channel=*/1) == 24);
   CHECK(s.enemy_move_interval == 11);
   CHECK(s.ramp_index == 1);
-}
-
-TEST_CASE("SpaceInvaders passes the shared environment properties") {
-  testing::CheckEnvProperties([] { return std::make_unique<SpaceInvaders>(); });
 }
 
 TEST_CASE("SpaceInvaders truncates at 2000 steps when the threats are removed") {

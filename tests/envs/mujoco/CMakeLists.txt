@@ -1,3 +1,3 @@
 qwr_test(envs_mujoco_tests
-         SOURCES models_test.cc rewards_test.cc conformance_test.cc
+         SOURCES models_test.cc rewards_test.cc
          LIBS qwr_envs_mujoco)

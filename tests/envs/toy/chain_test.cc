@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "core/rng.h"
-#include "tests/envs/minatar/env_checks.h"
+#include "tests/envs/env_checks.h"
 
 namespace qwr::envs {
 namespace {
@@ -147,14 +147,6 @@ TEST_CASE("Chain uniform-policy returns from dynamic programming match Monte Car
   // the random policy rarely reaches the goal: far below the optimum of 1
   CHECK(ChainGrid::UniformReturn() < 0.5);
   CHECK(ChainContinuous::UniformReturn() > 0.0);
-}
-
-TEST_CASE("ChainContinuous passes the shared environment properties") {
-  testing::CheckEnvProperties([] { return std::make_unique<ChainContinuous>(); });
-}
-
-TEST_CASE("ChainGrid passes the shared environment properties") {
-  testing::CheckEnvProperties([] { return std::make_unique<ChainGrid>(); });
 }
 
 }  // namespace

@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "core/rng.h"
-#include "tests/envs/minatar/env_checks.h"
+#include "tests/envs/env_checks.h"
 
 namespace qwr::envs {
 namespace {
@@ -104,10 +104,6 @@ TEST_CASE("PointMass controller is a local optimum among saturated PD laws") {
       CHECK(mean_return(fp * PointMass::kGainP, fd * PointMass::kGainD) <= base + 0.05);
     }
   }
-}
-
-TEST_CASE("PointMass passes the shared environment properties") {
-  testing::CheckEnvProperties([] { return std::make_unique<PointMass>(); });
 }
 
 TEST_CASE("PointMass truncates after 50 steps") {

@@ -15,25 +15,40 @@
 
 namespace qwr::envs {
 
+namespace {
+
+struct Entry {
+  const char* name;
+  std::unique_ptr<Env> (*make)();
+};
+
+template <typename T>
+std::unique_ptr<Env> Make() {
+  return std::make_unique<T>();
+}
+
+// one line per environment, in the order `qwr envs` prints them
+constexpr Entry kEnvs[] = {
+    {"HalfCheetah", Make<HalfCheetah>},     {"Hopper", Make<Hopper>},
+    {"Walker2d", Make<Walker2d>},           {"Humanoid", Make<Humanoid>},
+    {"Breakout", Make<Breakout>},           {"Freeway", Make<Freeway>},
+    {"Seaquest", Make<Seaquest>},           {"Asterix", Make<Asterix>},
+    {"SpaceInvaders", Make<SpaceInvaders>}, {"ChainContinuous", Make<ChainContinuous>},
+    {"ChainGrid", Make<ChainGrid>},         {"PointMass", Make<PointMass>},
+};
+
+}  // namespace
+
 std::vector<std::string> EnvNames() {
-  return {"HalfCheetah", "Hopper",  "Walker2d",      "Humanoid",        "Breakout",  "Freeway",
-          "Seaquest",    "Asterix", "SpaceInvaders", "ChainContinuous", "ChainGrid", "PointMass"};
+  std::vector<std::string> names;
+  for (const Entry& e : kEnvs) names.emplace_back(e.name);
+  return names;
 }
 
 std::unique_ptr<Env> MakeEnv(std::string_view name) {
-  // one line per environment, in the order of EnvNames()
-  if (name == "HalfCheetah") return std::make_unique<HalfCheetah>();
-  if (name == "Hopper") return std::make_unique<Hopper>();
-  if (name == "Walker2d") return std::make_unique<Walker2d>();
-  if (name == "Humanoid") return std::make_unique<Humanoid>();
-  if (name == "Breakout") return std::make_unique<Breakout>();
-  if (name == "Freeway") return std::make_unique<Freeway>();
-  if (name == "Seaquest") return std::make_unique<Seaquest>();
-  if (name == "Asterix") return std::make_unique<Asterix>();
-  if (name == "SpaceInvaders") return std::make_unique<SpaceInvaders>();
-  if (name == "ChainContinuous") return std::make_unique<ChainContinuous>();
-  if (name == "ChainGrid") return std::make_unique<ChainGrid>();
-  if (name == "PointMass") return std::make_unique<PointMass>();
+  for (const Entry& e : kEnvs) {
+    if (name == e.name) return e.make();
+  }
   core::ThrowUnknown("environment", name, EnvNames());
 }
 

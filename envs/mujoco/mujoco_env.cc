@@ -97,21 +97,31 @@ void MujocoEnv::ResetImpl(uint64_t seed) {
   WriteObs();
 }
 
+namespace {
+
+// The mjData arrays that make up the exact state, with their lengths, in the order SaveImpl
+// writes them and LoadImpl reads them; `visit(pointer, count)` is called once for each.
+template <typename Data, typename Visit>
+void VisitStateArrays(const mjModel& m, Data& d, Visit&& visit) {
+  visit(d.qpos, m.nq);
+  visit(d.qvel, m.nv);
+  visit(d.act, m.na);
+  visit(d.qacc_warmstart, m.nv);
+  visit(d.ctrl, m.nu);
+  visit(d.qfrc_applied, m.nv);
+  visit(d.xfrc_applied, 6 * m.nbody);
+  visit(d.mocap_pos, 3 * m.nmocap);
+  visit(d.mocap_quat, 4 * m.nmocap);
+}
+
+}  // namespace
+
 void MujocoEnv::SaveImpl(core::Writer& out) const {
   out.Tag("mujoco");
   out.F64(data_->time);
-  const auto array = [&out](const mjtNum* values, int n) {
-    out.Array(std::span<const mjtNum>(values, n));
-  };
-  array(data_->qpos, model_->nq);
-  array(data_->qvel, model_->nv);
-  array(data_->act, model_->na);
-  array(data_->qacc_warmstart, model_->nv);
-  array(data_->ctrl, model_->nu);
-  array(data_->qfrc_applied, model_->nv);
-  array(data_->xfrc_applied, 6 * model_->nbody);
-  array(data_->mocap_pos, 3 * model_->nmocap);
-  array(data_->mocap_quat, 4 * model_->nmocap);
+  VisitStateArrays(
+      *model_, *static_cast<const mjData*>(data_),
+      [&out](const mjtNum* values, int n) { out.Array(std::span<const mjtNum>(values, n)); });
   SaveExtra(out);
 }
 
@@ -119,16 +129,8 @@ void MujocoEnv::LoadImpl(core::Reader& in) {
   in.Tag("mujoco");
   mj_resetData(model_, data_);
   data_->time = in.F64();
-  const auto array = [&in](mjtNum* values, int n) { in.ArrayInto(std::span<mjtNum>(values, n)); };
-  array(data_->qpos, model_->nq);
-  array(data_->qvel, model_->nv);
-  array(data_->act, model_->na);
-  array(data_->qacc_warmstart, model_->nv);
-  array(data_->ctrl, model_->nu);
-  array(data_->qfrc_applied, model_->nv);
-  array(data_->xfrc_applied, 6 * model_->nbody);
-  array(data_->mocap_pos, 3 * model_->nmocap);
-  array(data_->mocap_quat, 4 * model_->nmocap);
+  VisitStateArrays(*model_, *data_,
+                   [&in](mjtNum* values, int n) { in.ArrayInto(std::span<mjtNum>(values, n)); });
   // make the derived quantities current without disturbing the solver's warm start
   std::vector<mjtNum> warmstart(data_->qacc_warmstart, data_->qacc_warmstart + model_->nv);
   mj_forward(model_, data_);

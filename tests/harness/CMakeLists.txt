@@ -1,3 +1,4 @@
+qwr_test(harness_unit_tests SOURCES progress_test.cc LIBS qwr_harness)
 # acceptance tests of `qwr run`: they spawn the real binary
 if(TARGET qwr)
   qwr_test(harness_tests SOURCES run_cli_test.cc LIBS qwr_harness qwr_db)

@@ -20,7 +20,7 @@ include(cmake/CompilerFlags.cmake)
 include(cmake/Dependencies.cmake)
 include(cmake/Provenance.cmake)
 
-# libraries, ground floor first (see DESIGN.md for the dependency direction)
+# libraries, ground floor first (docs/architecture.md gives the dependency direction)
 add_subdirectory(core)
 add_subdirectory(algorithms)
 add_subdirectory(envs)

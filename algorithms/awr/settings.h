@@ -1,4 +1,4 @@
-// AWR hyperparameters (Peng et al. 2019 and xbpeng/awr; see specs/awr.md), spec and presets.
+// AWR hyperparameters (Peng et al. 2019 and xbpeng/awr; docs/references.md), spec and presets.
 #ifndef QWR_ALGORITHMS_AWR_SETTINGS_H_
 #define QWR_ALGORITHMS_AWR_SETTINGS_H_
 

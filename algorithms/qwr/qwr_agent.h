@@ -1,7 +1,7 @@
-// Q-Value Weighted Regression (Kozakowski et al. 2021, Algorithm 2), as specs/qwr.md states
-// it: a Q network trained on multi-step TD(λ) targets whose bootstrap V_F aggregates n actions
-// sampled from the stored behaviour distribution μ, and an actor trained by weighted
-// regression on actions sampled from μ scored by the learned Q.
+// Q-Value Weighted Regression (Kozakowski et al. 2021, Algorithm 2; docs/references.md says
+// where it follows trax): a Q network trained on multi-step TD(λ) targets whose bootstrap V_F
+// aggregates n actions sampled from the stored behaviour distribution μ, and an actor trained by
+// weighted regression on actions sampled from μ scored by the learned Q.
 #ifndef QWR_ALGORITHMS_QWR_QWR_AGENT_H_
 #define QWR_ALGORITHMS_QWR_QWR_AGENT_H_
 

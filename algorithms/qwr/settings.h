@@ -17,7 +17,7 @@ enum class Precision { kFp32, kBf16 };
 enum class Aggregate { kAvg, kMax, kLogSumExp };
 
 // QWR hyperparameters; defaults are the `paper` preset (appendix A.1 and the trax code at
-// commit c0beb392; see specs/qwr.md).
+// commit c0beb392; see docs/references.md).
 struct QwrSettings {
   int steps_per_iteration = 1000;               // env steps collected per iteration
   int n_replay_epochs = 50;                     // the buffer holds the last this many iterations

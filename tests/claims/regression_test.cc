@@ -96,7 +96,7 @@ std::string Key(const Case& c) { return c.algo + "/" + c.preset + "/" + c.env; }
 using Table = std::map<std::string, Outcome>;
 const std::map<std::string, Table>& Pinned() {
   static const std::map<std::string, Table> pinned = {
-      // regenerated from main at 3025940 (issue 11 landed)
+      // generated at commit 3025940 (the reference-fidelity changes of docs/references.md)
       {"eigen/avx2",
        {
            // eval 39.094286734002033 26.752401705523969, train 105.96438167519014

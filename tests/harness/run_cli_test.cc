@@ -1,4 +1,4 @@
-// Acceptance tests of `qwr run` (issue 5): the real binary is spawned, killed and signalled, and
+// Acceptance tests of `qwr run`: the real binary is spawned, killed and signalled, and
 // the database and checkpoint files it leaves are read back directly.
 //
 // "Bit-identical parameters" is checked on the checkpoint file: its experiment state (networks,

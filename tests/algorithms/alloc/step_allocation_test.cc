@@ -1,6 +1,6 @@
 // After a warm-up, a QWR critic step (SampleCriticBatch + ComputeTargets + UpdateCritic) and an
-// actor step allocate nothing: every workspace has its final shape (DESIGN.md, performance
-// model; issue 8's acceptance). Counted by the replaced allocator of counting_allocator.cc.
+// actor step allocate nothing: every workspace has its final shape (docs/performance.md,
+// allocations). Counted by the replaced allocator of counting_allocator.cc.
 #include <catch2/catch.hpp>
 #include <memory>
 #include <vector>

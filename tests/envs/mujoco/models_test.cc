@@ -1,6 +1,6 @@
-// The MJCF models against the spec (docs: /work/shared/specs/mujoco-envs.md §1): dimensions,
-// masses computed by hand from the geoms, and the local-coordinate Hopper/Walker2d against the
-// original global-frame description compiled by MuJoCo itself.
+// The MJCF models (envs/mujoco/models: gym's XMLs) against the env headers' spec comments:
+// dimensions, masses computed by hand from the geoms, and the local-coordinate Hopper/Walker2d
+// against the original global-frame description compiled by MuJoCo itself.
 #include <mujoco/mujoco.h>
 
 #include <catch2/catch.hpp>
@@ -107,7 +107,7 @@ TEST_CASE("Humanoid has 24 qpos, 23 dofs, 17 actuators, 14 bodies and weighs 42.
   }
 }
 
-// the original descriptions, in the global frame (spec §1b, §1c), for MuJoCo 2.2 to convert
+// gym's original hopper.xml and walker2d.xml, in the global frame, for MuJoCo 2.2 to convert
 constexpr const char* kHopperGlobal = R"(
 <mujoco model="hopper">
   <compiler angle="degree" coordinate="global" inertiafromgeom="true"/>

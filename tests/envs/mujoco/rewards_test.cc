@@ -1,5 +1,5 @@
 // Rewards, observations and termination of the MuJoCo envs recomputed from the simulator state
-// with the formulas of the spec (§2, §3), independently of the env code.
+// with the formulas of the spec comments on top of envs/mujoco/*.h, independently of the env code.
 #include <mujoco/mujoco.h>
 
 #include <algorithm>

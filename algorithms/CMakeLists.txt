@@ -1,9 +1,6 @@
 # qwr_nn: networks; qwr_replay: the buffer and TD(lambda); qwr_algorithms: agents + registry
-foreach(dir nn replay)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
-endforeach()
+add_subdirectory(nn)
+add_subdirectory(replay)
 
 add_library(qwr_algorithms registry.cc loop_settings.cc actor.cc random/random_agent.cc qwr/settings.cc
                            qwr/qwr_agent.cc awr/settings.cc awr/awr_agent.cc)

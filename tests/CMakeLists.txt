@@ -4,7 +4,5 @@ target_link_libraries(qwr_catch_main PUBLIC Catch2::Catch2 qwr_flags)
 
 # one subfolder per source folder, each with its own CMakeLists.txt
 foreach(dir core algorithms envs db reports harness sweeps claims)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
+  add_subdirectory(${dir})
 endforeach()

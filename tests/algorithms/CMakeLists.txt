@@ -1,5 +1,3 @@
-foreach(dir nn replay qwr awr theory alloc)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
+foreach(dir nn replay qwr theory alloc)
+  add_subdirectory(${dir})
 endforeach()

@@ -14,15 +14,7 @@ struct Case {
 
 // small but complete configurations: continuous and discrete actions, image observations
 std::vector<Case> Cases() {
-  const core::Overrides qwr_small = {{"n_critic_steps", "20"},
-                                     {"n_actor_steps", "20"},
-                                     {"update_frequency", "7"},
-                                     {"steps_per_iteration", "150"},
-                                     {"hidden", "16,16"}};
-  const core::Overrides awr_small = {{"critic_steps", "20"},
-                                     {"actor_steps", "20"},
-                                     {"steps_per_iteration", "150"},
-                                     {"hidden", "16,16"}};
+  const core::Overrides qwr_small = QwrSmall(), awr_small = AwrSmall();
   core::Overrides awr_learned = awr_small;
   awr_learned.push_back({"learned_std", "true"});
   core::Overrides awr_fourier = awr_small;

@@ -46,15 +46,7 @@ struct Case {
 
 // a few iterations of a few hundred steps each, so that the whole test takes seconds
 std::vector<Case> Cases() {
-  const core::Overrides qwr_small = {{"n_critic_steps", "20"},
-                                     {"n_actor_steps", "20"},
-                                     {"update_frequency", "7"},
-                                     {"steps_per_iteration", "150"},
-                                     {"hidden", "16,16"}};
-  const core::Overrides awr_small = {{"critic_steps", "20"},
-                                     {"actor_steps", "20"},
-                                     {"steps_per_iteration", "150"},
-                                     {"hidden", "16,16"}};
+  const core::Overrides qwr_small = QwrSmall(), awr_small = AwrSmall();
   core::Overrides awr_trax = awr_small;
   awr_trax.insert(awr_trax.end(), {{"replay_iterations", "2"}, {"update_frequency", "7"}});
   const core::Overrides random_small = {{"steps_per_iteration", "150"}};

@@ -3,17 +3,26 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <string>
 
 namespace qwr::harness {
 namespace {
 
-// everything written to `file` so far
-std::string Contents(std::FILE* file) {
+// everything a Progress on a temporary file (styled by `tty`) wrote while `use` ran and when
+// it was destroyed
+std::string Written(int tty, const std::function<void(Progress&)>& use) {
+  std::FILE* file = std::tmpfile();
+  REQUIRE(file != nullptr);
+  {
+    Progress progress(file, tty);
+    use(progress);
+  }
   std::fflush(file);
   std::rewind(file);
   std::string out;
   for (int c; (c = std::fgetc(file)) != EOF;) out.push_back(static_cast<char>(c));
+  std::fclose(file);
   return out;
 }
 
@@ -29,30 +38,22 @@ TEST_CASE("FormatDuration prints hours and minutes, minutes and seconds, or seco
 }
 
 TEST_CASE("Progress off a terminal writes one plain line per update") {
-  std::FILE* file = std::tmpfile();
-  REQUIRE(file != nullptr);
-  {
-    Progress progress(file, /*tty=*/0);
+  const std::string out = Written(/*tty=*/0, [](Progress& progress) {
     CHECK_FALSE(progress.tty());
     // the first update starts the clock: no rate yet, so no ETA
     progress.Update(/*done=*/0, /*total=*/10, "cells", "sweep");
     progress.Finish();
-  }
-  CHECK(Contents(file) == "sweep | 0/10 cells | 0.0 cells/s | ETA ?\n");
-  std::fclose(file);
+  });
+  CHECK(out == "sweep | 0/10 cells | 0.0 cells/s | ETA ?\n");
 }
 
 TEST_CASE("Progress on a terminal rewrites one line and ends it once") {
-  std::FILE* file = std::tmpfile();
-  REQUIRE(file != nullptr);
-  {
-    Progress progress(file, /*tty=*/1);
+  // the destructor finishes the line
+  const std::string out = Written(/*tty=*/1, [](Progress& progress) {
     CHECK(progress.tty());
     progress.Update(/*done=*/3, /*total=*/10, "steps", "run");
-  }  // the destructor finishes the line
-  const std::string out = Contents(file);
+  });
   CHECK(out == "\r\033[Krun | 3/10 steps | 0.0 steps/s | ETA ?\n");
-  std::fclose(file);
 }
 
 }  // namespace

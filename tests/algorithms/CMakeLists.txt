@@ -1,3 +1,3 @@
-foreach(dir nn replay qwr theory alloc)
+foreach(dir nn replay qwr awr theory alloc)
   add_subdirectory(${dir})
 endforeach()

@@ -4,13 +4,16 @@
 #ifndef QWR_ALGORITHMS_POLICY_SETTINGS_H_
 #define QWR_ALGORITHMS_POLICY_SETTINGS_H_
 
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "core/params.h"
 
 namespace qwr::algorithms {
 
-enum class PolicyArch { kMlp, kFourier };
+// kTable is AWR's memorizing policy (algorithms/awr/table_policy.h), declared by AWR only
+enum class PolicyArch { kMlp, kFourier, kTable };
 
 struct PolicySettings {
   std::vector<int> hidden = {256, 256};  // MLP hidden layers (kMlp)
@@ -25,14 +28,19 @@ struct PolicySettings {
 };
 
 // The policy parameters every agent's settings struct S declares under the same names
-// (policy_std, learned_std, policy_arch, fourier_features, fourier_bandwidth).
+// (policy_std, learned_std, policy_arch, fourier_features, fourier_bandwidth); `table` adds
+// policy_arch = table (an agent that implements it).
 template <typename S>
-void DeclarePolicyParams(core::ParamSpec<S>& spec) {
+void DeclarePolicyParams(core::ParamSpec<S>& spec, bool table = false) {
+  std::vector<std::pair<std::string, PolicyArch>> archs = {{"mlp", PolicyArch::kMlp},
+                                                           {"fourier", PolicyArch::kFourier}};
+  if (table) archs.emplace_back("table", PolicyArch::kTable);
   spec.Double("policy_std", &S::policy_std, 1e-3, 10, "Gaussian policy std (initial if learned)")
       .Bool("learned_std", &S::learned_std, "learn a state-independent log-std vector")
-      .Enum("policy_arch", &S::policy_arch,
-            {{"mlp", PolicyArch::kMlp}, {"fourier", PolicyArch::kFourier}},
-            "policy network: MLP, or random Fourier features with a linear head")
+      .Enum("policy_arch", &S::policy_arch, std::move(archs),
+            table ? "policy: MLP, random Fourier features with a linear head, or a table over the "
+                    "buffer's distinct observations fitted exactly (discrete actions; memorizes)"
+                  : "policy network: MLP, or random Fourier features with a linear head")
       .Int("fourier_features", &S::fourier_features, 1, 1 << 16, "random Fourier features")
       .Double("fourier_bandwidth", &S::fourier_bandwidth, 0, 1e6,
               "std of the Fourier projection (on normalized observations)")

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "algorithms/replay/td_lambda.h"
+#include "core/error.h"
 #include "core/hash.h"
 #include "core/interrupt.h"
 
@@ -46,6 +47,13 @@ AwrAgent::AwrAgent(const AwrSettings& settings, const core::Spaces& spaces, uint
       actor_(PolicyOf(settings), spaces, init_rng_),
       critic_(MakeBody(spaces.obs_shape, settings.hidden), init_rng_) {
   nn::ConfigureEigenForReproducibility();
+  if (s_.policy_arch == PolicyArch::kTable) {
+    if (!spaces.action.discrete() || s_.variant != Variant::kXbpeng) {
+      throw core::UsageError(
+          "awr: policy_arch = table needs discrete actions and variant = xbpeng");
+    }
+    table_.emplace(spaces.obs_size(), spaces.action.n);
+  }
   if (s_.optimizer == awr::Optimizer::kAdam) {
     actor_opt_ = algorithms::Optimizer::Adam(actor_.Params(), s_.actor_lr, s_.grad_clip);
     critic_opt_ = algorithms::Optimizer::Adam(critic_.Params(), s_.critic_lr, s_.grad_clip);
@@ -89,6 +97,7 @@ DataSchedule AwrAgent::schedule() const {
 void AwrAgent::Act(std::span<const double> obs, ActMode mode, std::span<double> action,
                    std::span<float> dist_params) {
   normalizer_.One(obs, act_obs_, /*record=*/mode == ActMode::kExplore);
+  if (table_) return table_->Act(obs, act_obs_, mode, rng_, action, dist_params);
   actor_.Act(act_obs_, mode, rng_, action, dist_params);
 }
 
@@ -182,7 +191,11 @@ IterationStats AwrAgent::Train(replay::ReplayBuffer& buffer, int iteration) {
                                                       : TrainXbpeng(buffer, new_samples);
   stats.emplace_back("replay_steps", static_cast<double>(buffer.num_steps()));
   normalizer_.TakeStats(stats);
-  AppendFitStats(stats, buffer, normalizer_, actor_);
+  if (table_) {
+    AppendTableFitStats(stats, buffer, *table_);
+  } else {
+    AppendFitStats(stats, buffer, normalizer_, actor_);
+  }
   return stats;
 }
 
@@ -228,6 +241,7 @@ IterationStats AwrAgent::TrainXbpeng(const replay::ReplayBuffer& buffer, int64_t
   for (double& a : advantages_) a = (a - mean) / (std + 1e-5);
 
   // actor: weighted maximum likelihood of the buffer actions
+  if (table_) return TrainTable(buffer, critic_loss, critic_steps, mean_target, std, mean_v, count);
   double actor_loss = 0, w_sum = 0, w_top = 0, clipped = 0;
   const int actor_steps = ScaledSteps(s_.actor_steps, new_samples);
   for (int step = 0; step < actor_steps; ++step) {
@@ -354,11 +368,54 @@ IterationStats AwrAgent::TrainTrax(const replay::ReplayBuffer& buffer, int64_t n
           {"weight_clipped_fraction", clipped / na}};
 }
 
+IterationStats AwrAgent::TrainTable(const replay::ReplayBuffer& buffer, double critic_loss,
+                                    int critic_steps, double mean_target, double std, double mean_v,
+                                    double count) {
+  // the exact maximizer of the actor objective over every step row (table_policy.h), with the
+  // weights of ActorStepOn
+  std::vector<double> weights(buffer.size(), 0.0);
+  double w_sum = 0, w_top = 0, clipped = 0;
+  for (int64_t r = 0; r < buffer.size(); ++r) {
+    if (!buffer.has_action(r)) continue;
+    const double w = std::exp(advantages_[r] / s_.beta);
+    weights[r] = std::min(w, s_.weight_clip);
+    w_sum += weights[r], w_top = std::max(w_top, weights[r]), clipped += w > s_.weight_clip;
+  }
+  table_->Fit(buffer, weights, normalizer_);
+  // -mean(w log π(a|s)) over the step rows at the fitted table
+  double actor_loss = 0;
+  std::vector<float> logits(table_->actions());
+  Matf obs(spaces_.obs_size(), 1);
+  for (int64_t r = 0; r < buffer.size(); ++r) {
+    if (!buffer.has_action(r)) continue;
+    std::vector<double> raw(buffer.obs(r), buffer.obs(r) + spaces_.obs_size());
+    normalizer_.One(raw, obs);
+    table_->Logits({buffer.obs(r), static_cast<size_t>(spaces_.obs_size())}, obs, logits);
+    const int a = static_cast<int>(buffer.action(r)[0]);
+    double z = 0;
+    const float top = *std::max_element(logits.begin(), logits.end());
+    for (float l : logits) z += std::exp(double(l) - top);
+    actor_loss -= weights[r] * (double(logits[a]) - top - std::log(z));
+  }
+  const double n = std::max(1.0, count);
+  IterationStats stats = {{"critic_loss", critic_loss / std::max(1, critic_steps)},
+                          {"actor_loss", actor_loss / n},
+                          {"mean_q", mean_v / n},
+                          {"mean_target", mean_target},
+                          {"advantage_std", std},
+                          {"weight_mean", w_sum / n},
+                          {"weight_max", w_top},
+                          {"weight_clipped_fraction", clipped / n},
+                          {"table_rows", static_cast<double>(table_->size())}};
+  return stats;
+}
+
 void AwrAgent::Save(core::Writer& out) const {
   out.Tag("awr_agent");
   rng_.Save(out);
   normalizer_.Save(out);
   actor_.Save(out);
+  if (table_) table_->Save(out);
   nn::SaveParams(out, critic_.Params());
   actor_opt_.Save(out);
   critic_opt_.Save(out);
@@ -369,6 +426,7 @@ void AwrAgent::Load(core::Reader& in) {
   rng_.Load(in);
   normalizer_.Load(in);
   actor_.Load(in);
+  if (table_) table_->Load(in);
   nn::LoadParams(in, critic_.Params());
   // between iterations the target network equals the critic
   if (target_) nn::CopyParamValues(critic_.Params(), target_->Params());
@@ -377,11 +435,15 @@ void AwrAgent::Load(core::Reader& in) {
 }
 
 uint64_t AwrAgent::ParameterHash() const {
-  return core::Hasher().Add(actor_.ParameterHash()).Add(nn::HashParams(critic_.Params())).Digest();
+  core::Hasher h;
+  h.Add(actor_.ParameterHash()).Add(nn::HashParams(critic_.Params()));
+  if (table_) h.Add(table_->ParameterHash());
+  return h.Digest();
 }
 
 bool AwrAgent::ParametersFinite() const {
-  return actor_.ParametersFinite() && nn::ParamsFinite(critic_.Params());
+  return actor_.ParametersFinite() && nn::ParamsFinite(critic_.Params()) &&
+         (!table_ || table_->ParametersFinite());
 }
 
 }  // namespace qwr::algorithms::awr

@@ -7,11 +7,13 @@
 #define QWR_ALGORITHMS_AWR_AWR_AGENT_H_
 
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "algorithms/actor.h"
 #include "algorithms/agent.h"
 #include "algorithms/awr/settings.h"
+#include "algorithms/awr/table_policy.h"
 #include "algorithms/nn/dense.h"
 #include "algorithms/nn/mlp.h"
 #include "algorithms/replay/shuffled_epochs.h"
@@ -79,6 +81,10 @@ class AwrAgent : public Agent {
   // trax: TD(λ) targets (reward units) of the slices starting at rows_, with the target
   // network's values of their next states
   void SliceTargets(const replay::ReplayBuffer& buffer);
+  // the actor phase of TrainXbpeng for policy_arch = table: the exact fit, and the statistics
+  IterationStats TrainTable(const replay::ReplayBuffer& buffer, double critic_loss,
+                            int critic_steps, double mean_target, double std, double mean_v,
+                            double count);
 
   AwrSettings s_;
   core::Spaces spaces_;
@@ -86,6 +92,7 @@ class AwrAgent : public Agent {
   core::Rng init_rng_, rng_;
   ObsNormalizer normalizer_;
   Actor actor_;
+  std::optional<TablePolicy> table_;  // policy_arch = table: replaces actor_ (unused then)
   ValueNetwork critic_;
   std::unique_ptr<ValueNetwork> target_;  // trax: the target network (== critic_ between phases)
   algorithms::Optimizer actor_opt_, critic_opt_;

@@ -48,7 +48,7 @@ const core::ParamSpec<AwrSettings>& AwrSpec() {
         .Int("normalizer_samples", &S::normalizer_samples, 0, 1 << 30,
              "observations fed to the running normalizer before it freezes");
     DeclareObsNormParams(*s);
-    DeclarePolicyParams(*s);
+    DeclarePolicyParams(*s, /*table=*/true);
     return s;
   }();
   return *spec;

@@ -112,13 +112,23 @@ double ChainContinuous::UniformReturn(double gamma) {
 
 ChainGrid::ChainGrid() : Chain("ChainGrid", /*observe_time=*/false) {}
 
-void ChainGrid::DrawStart(uint64_t /*seed*/) {
-  index_ = kStartIndex;
+void ChainGrid::DrawStart(uint64_t seed) {
+  // k0 uniform on {0, ..., 19}: every grid state is a start, offset 0
+  core::Rng rng(seed);
+  index_ = std::min(kGoalIndex - 1, static_cast<int>(std::floor(kGoalIndex * rng.Uniform())));
   offset_ = 0.0;
 }
 
-double ChainGrid::OptimalReturn(double gamma) { return OptimalReturnFrom(kStartIndex, gamma); }
+double ChainGrid::OptimalReturn(double gamma) {
+  double sum = 0.0;
+  for (int k = 0; k < kGoalIndex; ++k) sum += OptimalReturnFrom(k, gamma);
+  return sum / kGoalIndex;
+}
 
-double ChainGrid::UniformReturn(double gamma) { return UniformReturnFrom(kStartIndex, gamma); }
+double ChainGrid::UniformReturn(double gamma) {
+  double sum = 0.0;
+  for (int k = 0; k < kGoalIndex; ++k) sum += UniformReturnFrom(k, gamma);
+  return sum / kGoalIndex;
+}
 
 }  // namespace qwr::envs

@@ -9,8 +9,10 @@
 //   reward: 1 on reaching x >= 1, which is terminal; 0 otherwise
 //   truncates: 50 steps
 //   start: ChainContinuous draws x0 ~ U(0, 0.3) from the reset seed, so states never repeat
-//     across episodes; ChainGrid starts at x0 = 0.15 on the 0.05 grid, so they repeat (the
-//     control)
+//     across episodes; ChainGrid draws its start index k0 uniformly from {0, ..., 19} (x0 =
+//     0.05 k0, on the grid), so its states repeat and each is seen with both actions often (the
+//     control; with the single start x0 = 0.15 the states near the goal were visited too rarely
+//     for an AWR whose policy fits each state separately to improve there: docs/results.md)
 // Exact arithmetic: the state is an integer index k plus a fractional offset f in [0, 0.05)
 // fixed at the start, x = 0.05 k + f; the goal is k = 20 (x >= 1 exactly when k >= 20, since
 // f < 0.05), and a left step from k = 0 keeps k = 0. No float drift can keep x from reaching 1.
@@ -74,11 +76,11 @@ class ChainContinuous : public Chain {
   void DrawStart(uint64_t seed) override;
 };
 
-// x0 = 0.15 (index 3, offset 0): the control where states repeat.
+// k0 uniform on {0, ..., 19}, offset 0: the control where states repeat.
 class ChainGrid : public Chain {
  public:
-  static constexpr int kStartIndex = 3;
   ChainGrid();
+  // expected returns over the start distribution (the mean over k0 = 0..19)
   static double OptimalReturn(double gamma = 1.0);
   static double UniformReturn(double gamma = 1.0);
 

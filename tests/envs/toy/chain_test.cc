@@ -15,15 +15,31 @@ StepResult Move(Env& env, int a) {
   return env.Step(action);
 }
 
-TEST_CASE("ChainGrid starts at 0.15 and moves by 0.05, staying put at 0") {
+TEST_CASE("ChainGrid starts on the grid and moves by 0.05, staying put at 0") {
   ChainGrid env;
   CHECK(env.spec().obs_shape == std::vector<int>{1});
   CHECK(env.spec().action.n == 2);
   CHECK(env.spec().time_limit == 50);
-  CHECK(env.Reset(/*seed=*/1)[0] == Approx(0.15).margin(1e-12));
-  CHECK(env.Reset(/*seed=*/2)[0] == Approx(0.15).margin(1e-12));
+  // every start is a grid point 0.05 k0, k0 in 0..19, each about equally often
+  std::array<int, Chain::kGoalIndex> bins{};
+  const int n = 4000;
+  for (int seed = 0; seed < n; ++seed) {
+    const double x0 = env.Reset(seed)[0];
+    REQUIRE(env.offset() == 0.0);
+    REQUIRE(env.index() >= 0);
+    REQUIRE(env.index() < Chain::kGoalIndex);
+    REQUIRE(x0 == Chain::kStep * env.index());
+    ++bins[env.index()];
+  }
+  const double p = 1.0 / Chain::kGoalIndex;
+  for (int b : bins) CHECK(std::abs(b - n * p) < 5 * std::sqrt(n * p * (1 - p)));
+  // the same grid point is the same observation, bit for bit, in every episode
+  uint64_t seed = 0;
+  while (env.Reset(seed), env.index() != 3) ++seed;
+  const double start = env.obs()[0];
+  CHECK(start == Approx(0.15).margin(1e-12));
   CHECK(Move(env, Chain::kRight).obs[0] == Approx(0.20).margin(1e-12));
-  CHECK(Move(env, Chain::kLeft).obs[0] == Approx(0.15).margin(1e-12));
+  CHECK(Move(env, Chain::kLeft).obs[0] == start);
   for (int t = 0; t < 5; ++t) Move(env, Chain::kLeft);
   CHECK(env.obs()[0] == 0.0);
   CHECK(env.index() == 0);
@@ -41,18 +57,20 @@ TEST_CASE("ChainContinuous observes the position and the time") {
   CHECK(Move(env, Chain::kLeft).obs[1] == Approx(2.0 / 50));
 }
 
-TEST_CASE("ChainGrid pays 1 and terminates on the 17th right step") {
+TEST_CASE("ChainGrid pays 1 and terminates on the right step that reaches 1") {
   ChainGrid env;
-  env.Reset(/*seed=*/0);
-  // from 0.15 to 1.0 takes (1 - 0.15) / 0.05 = 17 steps
-  for (int t = 1; t <= 17; ++t) {
-    const StepResult r = Move(env, Chain::kRight);
-    INFO("step " << t);
-    CHECK(r.reward == (t == 17 ? 1.0 : 0.0));
-    CHECK(r.terminated == (t == 17));
-    CHECK_FALSE(r.truncated);
+  for (uint64_t seed : {0, 1, 2, 3}) {
+    env.Reset(seed);
+    const int needed = Chain::kGoalIndex - env.index();
+    for (int t = 1; t <= needed; ++t) {
+      const StepResult r = Move(env, Chain::kRight);
+      INFO("seed " << seed << " step " << t);
+      CHECK(r.reward == (t == needed ? 1.0 : 0.0));
+      CHECK(r.terminated == (t == needed));
+      CHECK_FALSE(r.truncated);
+    }
+    CHECK(env.obs()[0] == 1.0);
   }
-  CHECK(env.obs()[0] == 1.0);
 }
 
 TEST_CASE("Chains truncate after 50 steps without reaching the goal") {
@@ -105,7 +123,9 @@ TEST_CASE("Chain optimal returns match the shortest path to the goal") {
   CHECK(ChainGrid::OptimalReturn() == 1.0);
   CHECK(ChainContinuous::OptimalReturn() == 1.0);
   const double gamma = 0.9;
-  CHECK(ChainGrid::OptimalReturn(gamma) == Approx(std::pow(gamma, 16)));
+  double grid = 0.0;
+  for (int k0 = 0; k0 < 20; ++k0) grid += std::pow(gamma, 19 - k0) / 20.0;
+  CHECK(ChainGrid::OptimalReturn(gamma) == Approx(grid));
   double expected = 0.0;
   for (int k0 = 0; k0 < 6; ++k0) expected += std::pow(gamma, 19 - k0) / 6.0;
   CHECK(ChainContinuous::OptimalReturn(gamma) == Approx(expected));

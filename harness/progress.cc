@@ -20,13 +20,15 @@ std::string FormatDuration(double seconds) {
   return fmt::format("{}s", s);
 }
 
+void Progress::Start(double done) {
+  start_done_ = done;
+  start_ = std::chrono::steady_clock::now();
+}
+
 void Progress::Update(double done, double total, const std::string& unit,
                       const std::string& status) {
   const auto now = std::chrono::steady_clock::now();
-  if (start_done_ < 0) {
-    start_done_ = done;
-    start_ = now;
-  }
+  if (start_done_ < 0) Start(done);
   const double elapsed = std::chrono::duration<double>(now - start_).count();
   const double rate = elapsed > 0 ? (done - start_done_) / elapsed : 0;
   const double eta = rate > 0 ? (total - done) / rate : NAN;

@@ -15,8 +15,11 @@ class Progress {
   explicit Progress(std::FILE* out = stderr, int tty = -1);
   ~Progress();
 
+  // Marks the start of the work: `done` units before it, now. Without it the first Update is
+  // the start (and can show no rate).
+  void Start(double done);
   // One update: `done` of `total` units, a free-form status text; rate and ETA are computed
-  // from the units done since construction (or the last Restart).
+  // from the units done since Start (or the first Update).
   void Update(double done, double total, const std::string& unit, const std::string& status);
   // Ends the updating line.
   void Finish();

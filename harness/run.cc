@@ -264,6 +264,8 @@ int TrainRun(const RunOptions& options) {
   experiment->set_budget(r.budget_steps);
 
   Progress progress(stderr);
+  // the first line then shows the first iteration's own rate
+  progress.Start(static_cast<double>(experiment->env_steps()));
   const auto start = std::chrono::steady_clock::now();
   const double cpu_start = CpuSeconds();
   double last_eval = NAN;

@@ -16,6 +16,7 @@
 #include "core/rng.h"
 #include "core/serialize.h"
 #include "core/strings.h"
+#include "reports/degenerate_section.h"
 #include "reports/reference.h"
 #include "reports/statistics.h"
 #include "reports/svg.h"
@@ -851,12 +852,42 @@ class Builder {
                                                   : core::Join(options_.degenerate_smooth_labels),
         options_.behaviour_label));
     doc_.Paragraph(core::Join(setup, " "));
+    DegenerateVerdict(chain);
     std::vector<ChainOutcome> outcomes;
     for (const std::string& env : envs) {
       outcomes.push_back(
           ChainEnv(env, Filter(chain, [&](const RunRecord& r) { return r.env == env; })));
     }
     Contrast(outcomes);
+  }
+
+  // the verdict and the Theorem 2 check (reports/degenerate_section.h), placed on the page
+  void DegenerateVerdict(const Runs& chain) {
+    DegenerateOptions o;
+    o.behaviour_label = options_.behaviour_label;
+    o.control_envs = options_.degenerate_control_envs;
+    o.reps = options_.comparison_reps;
+    o.confidence = options_.confidence;
+    o.bootstrap_seed = options_.bootstrap_seed;
+    const DegenerateRendering r = RenderDegenerate(ComputeDegenerateVerdicts(chain, o), chain, o);
+    doc_.Heading(3, "Verdict", "degenerate-verdict");
+    for (const std::string& p : r.paragraphs) doc_.Paragraph(p);
+    Table t;
+    t.id = "degenerate_verdict_table";
+    t.title = "State determines action: the verdict per chain (degenerate_verdict.csv)";
+    t.columns = r.table_columns;
+    for (const auto& row : r.table_rows) {
+      std::vector<Cell> cells;
+      for (const std::string& c : row) cells.push_back(Txt(c));
+      t.rows.push_back(std::move(cells));
+    }
+    doc_.AddTable(t);
+    doc_.RawCsv("degenerate_verdict", r.verdict_csv);
+    for (const auto& f : r.figures) doc_.AddPlot(f.svg, f.stem, f.title);
+    doc_.Heading(3, "Theorem 2: the actor update reaches pi*", "theorem2");
+    for (const std::string& p : r.theorem2_paragraphs) doc_.Paragraph(p);
+    for (const auto& f : r.theorem2_figures) doc_.AddPlot(f.svg, f.stem, f.title);
+    doc_.RawCsv("theorem2_kl", r.theorem2_csv);
   }
 
   ChainOutcome ChainEnv(const std::string& env, const Runs& runs) {
@@ -985,7 +1016,7 @@ class Builder {
   std::string Explain(ChainOutcome& outcome,
                       const std::map<std::string, std::pair<int, double>>& last_agreement,
                       const std::vector<ChainGroup>& groups, const std::vector<double>* behaviour) {
-    constexpr double kCloneThreshold = 0.9;
+    constexpr double kCloneThreshold = kCloneAgreement;  // the verdict's threshold
     const std::string& env = outcome.env;
     const std::string& behaviour_label = options_.behaviour_label;
     std::vector<std::string> parts;

@@ -17,8 +17,10 @@
 //   - State determines action (Theorem 1): toy envs named degenerate_env_prefix*; the envs in
 //     degenerate_control_envs (ChainGrid: states repeat) are the control, where no verdict is
 //     given; elsewhere (ChainContinuous: states never repeat) the memorizing AWR labels (awr
-//     labels not in degenerate_smooth_labels) are checked for cloning (agreement >= 0.9) and for
-//     not exceeding behaviour_label; a closing paragraph contrasts the two kinds of chain.
+//     labels not in degenerate_smooth_labels) are checked for cloning (agreement >=
+//     kCloneAgreement) and for not exceeding behaviour_label; a closing paragraph contrasts the two
+//     kinds of chain. The verdict of reports/degenerate_section.h (degenerate_verdict.csv) and the
+//     Theorem 2 check (theorem2_kl.csv) come first.
 //   - Degenerate input: an empty ReportData, or one without any "done" run, still writes a
 //     complete page that says so (with the run list); ReportSummary::has_results is false then,
 //     so the CLI can warn. Only I/O failures throw (core::RuntimeError).

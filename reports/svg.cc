@@ -133,8 +133,14 @@ std::string LinePlotSvg(const PlotSpec& spec) {
       x_hi = std::max(x_hi, s.x[i]);
       y_lo = std::min(y_lo, s.y[i]);
       y_hi = std::max(y_hi, s.y[i]);
-      if (i < s.lo.size() && std::isfinite(s.lo[i])) y_lo = std::min(y_lo, s.lo[i]);
-      if (i < s.hi.size() && std::isfinite(s.hi[i])) y_hi = std::max(y_hi, s.hi[i]);
+    }
+    // the bands as they are drawn (wherever x, lo and hi are finite, whatever y is)
+    for (size_t i = 0; i < s.x.size() && i < s.lo.size() && i < s.hi.size(); ++i) {
+      if (!std::isfinite(s.x[i]) || !std::isfinite(s.lo[i]) || !std::isfinite(s.hi[i])) continue;
+      x_lo = std::min(x_lo, s.x[i]);
+      x_hi = std::max(x_hi, s.x[i]);
+      y_lo = std::min(y_lo, s.lo[i]);
+      y_hi = std::max(y_hi, s.hi[i]);
     }
   }
   const bool has_data = std::isfinite(x_lo);

@@ -1,10 +1,12 @@
 #include "harness/progress.h"
 
 #include <catch2/catch.hpp>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <functional>
 #include <string>
+#include <thread>
 
 namespace qwr::harness {
 namespace {
@@ -54,6 +56,24 @@ TEST_CASE("Progress on a terminal rewrites one line and ends it once") {
     progress.Update(/*done=*/3, /*total=*/10, "steps", "run");
   });
   CHECK(out == "\r\033[Krun | 3/10 steps | 0.0 steps/s | ETA ?\n");
+}
+
+TEST_CASE("After Start the first progress line has a rate and an ETA") {
+  const std::string out = Written(/*tty=*/0, [](Progress& progress) {
+    progress.Start(/*done=*/0);
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    progress.Update(/*done=*/500, /*total=*/1000, "steps", "run");
+  });
+  CHECK(out.find("500/1000 steps") != std::string::npos);
+  CHECK(out.find(" 0.0 steps/s") == std::string::npos);
+  CHECK(out.find("ETA ?") == std::string::npos);
+}
+
+TEST_CASE("Without Start the first update is the start and shows no rate yet") {
+  const std::string out = Written(/*tty=*/0, [](Progress& progress) {
+    progress.Update(/*done=*/500, /*total=*/1000, "steps", "run");
+  });
+  CHECK(out.find("0.0 steps/s | ETA ?") != std::string::npos);
 }
 
 }  // namespace

@@ -387,8 +387,9 @@ TEST_CASE("The HTML report renders in headless Chromium with every plot and no c
   for (const auto& entry : fs::directory_iterator(dir / "report")) {
     plots += entry.path().extension() == ".svg" ? 1 : 0;
   }
-  // 2 envs × 2 axes + the chain × 2 axes + 1 profile + 1 agreement plot
-  CHECK(plots == 8);
+  // 2 envs × 2 axes + the chain × 2 axes + 1 profile + 1 agreement plot + the chain's verdict
+  // figure + the Theorem 2 KL
+  CHECK(plots == 10);
   const std::string url = "file://" + fs::absolute(dir / "report" / "index.html").string();
   const std::string flags =
       " --headless --no-sandbox --disable-gpu --disable-background-networking"

@@ -1,0 +1,34 @@
+// Theorem 2 of the QWR paper (appendix A.3), run for the report: on the enumerated discrete chain
+// (envs/toy/chain.h: indices 0..19 one-hot, goal at 20, a left step at 0 stays put; no time
+// limit, discount gamma) with one fixed behaviour policy μ and its exact Q_μ (policy evaluation
+// by dynamic programming standing in for a converged critic), the production QWR actor update
+// (qwr::ActorCoefficients with normalize_advantages = false and no weight clip, then
+// Actor::Step) moves a tabular policy to π* = μ exp((Q_μ − V_μ) / β) / Z. The KL(π* ‖ π) per
+// actor step is what the report plots.
+#ifndef QWR_REPORTS_THEOREM2_H_
+#define QWR_REPORTS_THEOREM2_H_
+
+#include <vector>
+
+namespace qwr::reports {
+
+struct Theorem2Options {
+  double gamma = 0.9;           // discount of Q_μ
+  double beta = 0.1;            // temperature of π*
+  double mu_right = 0.5;        // μ(right | s) in every state
+  int actor_steps = 2000;       // full-batch actor steps (every state once per step)
+  double actor_lr = 1e-2;       // Adam step size
+  unsigned long long seed = 9;  // policy initialization
+};
+
+struct Theorem2Result {
+  std::vector<double> kl;  // kl[t]: mean over states of KL(π* ‖ π) after t actor steps
+  std::vector<double> pi_star_right;  // π*(right | k), k = 0..19
+  std::vector<double> pi_right;       // the learned π(right | k) after the last step
+};
+
+Theorem2Result RunTheorem2(const Theorem2Options& options = {});
+
+}  // namespace qwr::reports
+
+#endif  // QWR_REPORTS_THEOREM2_H_

@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# The main job: install dependencies, build, run the demo sweep (QWR-LSE, AWR and Random on
-# Hopper and the continuous-start chain, `quick` presets, 2 seeds, two cells at a time), then
-# write the report. Re-running continues where it stopped; finished cells are not repeated.
+# The main job: install dependencies, build, run the demo sweep (sweeps/quick.toml: QWR-LSE, AWR
+# and Random on Hopper; the memorizing AWR, QWR-LSE and the behaviour policy on the two chains of
+# the state-determines-action case; `quick` presets, 3 seeds, two cells at a time), then write
+# the report with its verdict (degenerate_verdict.csv). Re-running continues where it stopped;
+# finished cells are not repeated.
 # Usage: scripts/demo.sh [out-dir]   (default: demo/)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -19,10 +21,15 @@ db="$out/results.sqlite"
 start=$(date +%s)
 status=0
 "$qwr" sweep sweeps/quick.toml --jobs 2 --db "$db" || status=$?
+sweep_seconds=$(( $(date +%s) - start ))
 "$qwr" report --db "$db" --out "$out/report" --sweep quick
 "$qwr" db --db "$db" ls
 echo
-echo "demo finished in $(( $(date +%s) - start )) s (sweep exit code $status)"
+echo "state determines action (Theorem 1), $out/report/degenerate_verdict.csv:"
+cut -d, -f1-7 "$out/report/degenerate_verdict.csv"
+echo
+echo "qwr sweep step: $sweep_seconds s with --jobs 2 on $(nproc) cores (load: $(cut -d' ' -f1-3 /proc/loadavg))"
+echo "demo finished in $(( $(date +%s) - start )) s after the build (sweep exit code $status)"
 echo "  database:  $db   (qwr db --db $db ls | show RUN | export --csv DIR)"
 echo "  report:    $out/report/index.html   (and report.md, CSVs)"
 echo "  cell logs: $db.logs/"

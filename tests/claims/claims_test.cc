@@ -8,6 +8,7 @@
 #include "common.h"
 #include "envs/toy/chain.h"
 #include "envs/toy/point_mass.h"
+#include "reports/degenerate_section.h"
 
 namespace qwr::testing {
 namespace {
@@ -31,36 +32,32 @@ Result RunToBudget(const std::string& algo, const std::string& env,
   return r;
 }
 
-// AWR whose policy can memorize single states: 8192 random Fourier features of bandwidth 1000
-// and a linear head without bias, trained by plain SGD (a kernel machine with a narrow kernel);
-// the same overrides as the AWR entry of sweeps/degenerate.toml
-const core::Overrides kMemorizingAwr = {{"policy_arch", "fourier"},
-                                        {"fourier_bandwidth", "1000"},
-                                        {"fourier_features", "8192"},
-                                        {"optimizer", "sgd"},
-                                        {"momentum", "0"},
-                                        {"actor_lr", "60"},
-                                        {"critic_lr", "0.01"},
-                                        {"actor_steps", "1000"}};
+// AWR whose policy memorizes single states: a table over the buffer's distinct observations,
+// fitted exactly each iteration (algorithms/awr/table_policy.h), Monte Carlo returns and a
+// replay of two iterations; the same overrides as the AWR-memorizing entry of
+// sweeps/degenerate.toml and sweeps/quick.toml
+const core::Overrides kMemorizingAwr = {
+    {"policy_arch", "table"}, {"td_lambda", "1"}, {"replay_steps", "1000"}};
 
 TEST_CASE("On the continuous-start chain a memorizing AWR clones its data while QWR improves") {
   const double behaviour = envs::ChainContinuous::UniformReturn();
   const double gap = envs::ChainContinuous::OptimalReturn() - behaviour;
-  // 4,000 steps: 8 iterations, up to 4,000 buffer states for 8,192 features (the fit of a
-  // fixed number of actor steps loosens as the buffer grows past the features: 0.85 at 10,000)
   const Result awr = RunToBudget("awr", "ChainContinuous", kMemorizingAwr, /*seed=*/0,
-                                 /*budget=*/4000);
-  CHECK(awr.final_return <= behaviour + 0.1 * gap);
-  CHECK(awr.agreement >= 0.95);
+                                 /*budget=*/20000);
+  CHECK(awr.final_return <= behaviour + reports::kFlatFraction * gap);
+  CHECK(awr.agreement >= reports::kCloneAgreement);
   const Result qwr = RunToBudget("qwr", "ChainContinuous", {}, /*seed=*/0, /*budget=*/10000);
-  CHECK(qwr.final_return >= behaviour + 0.5 * gap);
+  CHECK(qwr.final_return >= behaviour + reports::kImproveFraction * gap);
 }
 
-TEST_CASE("On the grid chain, where states repeat, AWR improves on the behaviour policy") {
+TEST_CASE("On the grid chain, where states repeat, the same memorizing AWR improves") {
   const double behaviour = envs::ChainGrid::UniformReturn();
   const double gap = envs::ChainGrid::OptimalReturn() - behaviour;
-  const Result awr = RunToBudget("awr", "ChainGrid", {}, /*seed=*/0, /*budget=*/10000);
-  CHECK(awr.final_return >= behaviour + 0.5 * gap);
+  const Result awr = RunToBudget("awr", "ChainGrid", kMemorizingAwr, /*seed=*/0, /*budget=*/20000);
+  CHECK(awr.final_return >= behaviour + reports::kImproveFraction * gap);
+  // states repeat with both actions: the early fit does not clone the buffer
+  const Result early = RunToBudget("awr", "ChainGrid", kMemorizingAwr, /*seed=*/0, /*budget=*/500);
+  CHECK(early.agreement < reports::kCloneAgreement);
 }
 
 // the reference return on PointMass: its controller (envs/toy/point_mass.h, about -4 per

@@ -1,0 +1,82 @@
+// The demo's state-determines-action cells, end to end: the chain cells of sweeps/quick.toml
+// (planned by the sweep code, trained by `qwr run`'s TrainRun into a fresh database, loaded by
+// the report's loader) must give the verdict `shows` on ChainContinuous and on the control
+// ChainGrid, under the rule of reports/degenerate_section.h.
+#include <catch2/catch.hpp>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "db/store.h"
+#include "harness/run.h"
+#include "reports/degenerate_section.h"
+#include "reports/load.h"
+#include "sweeps/plan.h"
+#include "sweeps/spec.h"
+
+namespace qwr::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+harness::RunOptions CellOptions(const std::string& algo, const std::string& preset,
+                                const core::Overrides& overrides, const std::string& env,
+                                uint64_t seed) {
+  harness::RunOptions o;
+  o.algo = algo;
+  if (!preset.empty()) o.preset = preset;
+  o.overrides = overrides;
+  o.env = env;
+  o.seed = seed;
+  return o;
+}
+
+TEST_CASE("The demo sweep's chain cells show the state-determines-action case") {
+  const sweeps::Spec spec = sweeps::ParseSpecFile(QWR_SOURCE_DIR "/sweeps/quick.toml");
+  const sweeps::Plan plan =
+      sweeps::MakePlan(spec, [](const std::string& algo, const std::string& preset,
+                                const core::Overrides& o, const std::string& env, uint64_t seed) {
+        const harness::ResolvedRun r = harness::ResolveRun(CellOptions(algo, preset, o, env, seed));
+        return sweeps::ResolvedCell{r.settings, r.run_id};
+      });
+  const fs::path dir = fs::temp_directory_path() / "qwr_degenerate_demo_test";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string db = (dir / "results.sqlite").string();
+  int cells = 0;
+  for (const sweeps::Cell& c : plan.cells) {
+    if (c.env.rfind("Chain", 0) != 0) continue;
+    harness::RunOptions o = CellOptions(c.algo, c.preset, c.overrides, c.env, c.seed);
+    o.db_path = db;
+    o.budget_steps = c.budget_steps;
+    o.label = c.label;
+    o.sweep = plan.name;
+    o.quiet = true;
+    INFO(c.label << " " << c.env << " seed " << c.seed);
+    REQUIRE(harness::TrainRun(o) == 0);
+    ++cells;
+  }
+  // memorizing AWR, QWR and the behaviour policy on both chains, at least 3 seeds each
+  CHECK(cells >= 3 * 2 * reports::kMinSeeds);
+
+  db::Store store = db::Store::Open(db);
+  const reports::ReportData data = reports::LoadReportData(store, plan.name);
+  std::vector<const reports::RunRecord*> chain;
+  for (const reports::RunRecord& r : data.runs) {
+    if (r.status == "done" && r.env.rfind("Chain", 0) == 0) chain.push_back(&r);
+  }
+  const auto verdicts = reports::ComputeDegenerateVerdicts(chain, reports::DegenerateOptions{});
+  REQUIRE(verdicts.size() == 2);
+  for (const reports::ChainVerdict& v : verdicts) {
+    std::string reasons;
+    for (const std::string& r : v.reasons) reasons += r + "\n";
+    INFO(v.env << ": " << reasons);
+    CHECK(v.verdict == reports::Verdict::kShows);
+    CHECK(v.n_seeds >= reports::kMinSeeds);
+  }
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace qwr::testing

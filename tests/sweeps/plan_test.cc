@@ -166,7 +166,9 @@ TEST_CASE("The shipped sweeps expand to the documented number of cells") {
                     FakeResolve)
         .cells.size();
   };
-  CHECK(count("quick") == 3 * 2 * 2);         // 3 entries x 2 envs x 2 seeds
+  // QWR-LSE on Hopper and the 2 chains, AWR and Random on Hopper, AWR-memorizing and Behaviour on
+  // the 2 chains; 3 seeds
+  CHECK(count("quick") == (3 + 1 + 1 + 2 + 2) * 3);
   CHECK(count("paper-mujoco") == 7 * 4 * 5);  // 7 labels x 4 MuJoCo envs x 5 seeds
   CHECK(count("clip-actions") == 2 * 2 * 5);  // raw and clipped x 2 envs x 5 seeds
   CHECK(count("minatar") == 6 * 5 * 5);       // 6 labels x 5 games x 5 seeds

@@ -25,7 +25,7 @@ struct Row {
 struct Fitted {
   replay::ReplayBuffer buffer{/*obs_size=*/1, /*action_size=*/1, /*dist_size=*/2,
                               replay::Capacity{}};
-  ObsNormalizer normalizer{/*obs_size=*/1, /*max_samples=*/1000};
+  ObsNormalizer normalizer{core::Spaces{{1}, core::ActionSpace::Discrete(2)}, ObsNormSettings{}};
   TablePolicy table{/*obs_size=*/1, /*actions=*/2};
   std::vector<double> weights;
 

@@ -33,11 +33,13 @@ std::vector<Case> Cases() {
   qwr_loop.insert(
       qwr_loop.end(),
       {{"collect", "episodes"}, {"truncation_as_terminal", "true"}, {"clip_actions", "true"}});
+  core::Overrides awr_table = awr_small;
+  awr_table.push_back({"policy_arch", "table"});
   return {{"qwr", "PointMass", qwr_small},         {"qwr", "ChainGrid", qwr_small},
           {"qwr", "Breakout", qwr_small},          {"awr", "PointMass", awr_learned},
           {"awr", "ChainContinuous", awr_fourier}, {"random", "Hopper", {}},
           {"awr", "Hopper", awr_xbpeng},           {"awr", "PointMass", awr_trax},
-          {"qwr", "PointMass", qwr_loop}};
+          {"qwr", "PointMass", qwr_loop},          {"awr", "ChainGrid", awr_table}};
 }
 
 struct Outcome {

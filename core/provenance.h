@@ -17,7 +17,8 @@ namespace qwr::core {
 //      before training, xbpeng's action normalization and epoch minibatches in AWR `peng`, raw
 //      actions to the env by default, MinAtar's action injection width 256 without embedding
 //      bias, Freeway's end terminal
-inline constexpr int kResultsVersion = 2;
+//   3  ChainGrid starts on a uniformly drawn grid state (the state-determines-action control)
+inline constexpr int kResultsVersion = 3;
 
 struct Provenance {
   int results_version = kResultsVersion;

@@ -19,10 +19,18 @@ class RuntimeError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// The run is being trained by another live process: nothing was done (exit code 73).
+class BusyError : public RuntimeError {
+ public:
+  using RuntimeError::RuntimeError;
+};
+
 // Exit codes of the `qwr` binary.
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitRuntime = 1;
 inline constexpr int kExitUsage = 2;
+inline constexpr int kExitDiverged = 3;      // deterministic: a retry diverges again
+inline constexpr int kExitBusy = 73;         // another live trainer holds the run
 inline constexpr int kExitInterrupted = 75;  // EX_TEMPFAIL: interrupted, resumable
 
 }  // namespace qwr::core

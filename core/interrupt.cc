@@ -10,13 +10,27 @@ std::atomic<int> stop_signal{0};
 
 extern "C" void HandleStop(int signal) { RequestStop(signal); }
 
+constexpr int kStopSignals[] = {SIGINT, SIGTERM, SIGHUP, SIGUSR1};
+
 }  // namespace
 
 void InstallStopHandlers() {
   struct sigaction action = {};
   action.sa_handler = HandleStop;
   sigemptyset(&action.sa_mask);
-  for (int s : {SIGINT, SIGTERM, SIGUSR1}) sigaction(s, &action, nullptr);
+  sigset_t stops;
+  sigemptyset(&stops);
+  for (int s : kStopSignals) {
+    sigaction(s, &action, nullptr);
+    sigaddset(&stops, s);
+  }
+  sigprocmask(SIG_UNBLOCK, &stops, nullptr);
+}
+
+void RestoreDefaultStopHandlers() {
+  for (int s : kStopSignals) std::signal(s, SIG_DFL);
+  const int pending = stop_signal.load();
+  if (pending > 0) std::raise(pending);
 }
 
 void RequestStop(int signal) { stop_signal.store(signal == 0 ? -1 : signal); }

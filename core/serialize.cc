@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/process.h"
 
 namespace qwr::core {
 
@@ -48,11 +49,16 @@ void WriteFileAtomic(const std::string& path, std::string_view bytes) {
   namespace fs = std::filesystem;
   const fs::path target(path);
   const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  const std::string tmp = TempPathFor(path);
   auto fail = [&](const std::string& what) {
     const int err = errno;
     ::unlink(tmp.c_str());
-    throw RuntimeError("cannot write " + path + ": " + what + " (" + std::strerror(err) + ")");
+    // a full disk names the disk, not the file
+    const std::string why =
+        err == ENOSPC || err == EDQUOT
+            ? std::string(std::strerror(err)) + ": the file system of " + dir.string() + " is full"
+            : std::string(std::strerror(err));
+    throw RuntimeError("cannot write " + path + ": " + what + " (" + why + ")");
   };
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) fail("open of the temporary file");

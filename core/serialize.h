@@ -57,7 +57,8 @@ class Reader {
   template <typename T>
   std::vector<T> Vec() {
     const uint64_t n = U64();
-    Need(n * sizeof(T));
+    // n * sizeof(T) may overflow: compare counts, not byte sizes
+    if (n > Remaining() / sizeof(T)) Need(Remaining() + 1);
     std::vector<T> out(n);
     Raw(out.data(), n * sizeof(T));
     return out;
@@ -77,6 +78,7 @@ class Reader {
     pos_ += n;
   }
   bool AtEnd() const { return pos_ == bytes_.size(); }
+  size_t Remaining() const { return bytes_.size() - pos_; }
   [[noreturn]] void Fail(const std::string& what) const;
 
  private:
@@ -93,8 +95,9 @@ class Reader {
   std::string source_;
 };
 
-// Writes `bytes` to `path` atomically: temp file in the same folder, fsync, rename, fsync of
-// the folder. Throws RuntimeError on any failure; the old file is intact until the rename.
+// Writes `bytes` to `path` atomically: temp file in the same folder (core::TempPathFor: it names
+// this host and pid), fsync, rename, fsync of the folder. Throws RuntimeError on any failure; the
+// old file is intact until the rename.
 void WriteFileAtomic(const std::string& path, std::string_view bytes);
 
 // The whole file; throws RuntimeError naming the path if it cannot be read.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdlib>
 
 #include "core/error.h"
 
@@ -50,6 +51,35 @@ void ThrowUnknown(std::string_view what, std::string_view name,
   if (!valid.empty()) msg += " (did you mean '" + Nearest(name, valid) + "'?)";
   msg += "; valid: " + Join(valid);
   throw UsageError(msg);
+}
+
+std::string TerminalSafe(std::string_view text) {
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string out;
+  out.reserve(text.size());
+  for (const char c : text) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u < 0x20 || u == 0x7f) {
+      out += "\\x";
+      out += kHex[u >> 4];
+      out += kHex[u & 15];
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
+std::string CsvSafe(std::string_view text) {
+  if (text.empty() || std::string_view("=+-@\t\r").find(text.front()) == std::string_view::npos) {
+    return std::string(text);
+  }
+  // numbers stay numbers: -3.5, +2, -1e-9, -inf
+  const std::string copy(text);
+  char* end = nullptr;
+  std::strtod(copy.c_str(), &end);
+  if (end == copy.c_str() + copy.size() && copy.size() > 1) return copy;
+  return "'" + copy;
 }
 
 }  // namespace qwr::core

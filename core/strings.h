@@ -18,6 +18,14 @@ std::string Nearest(std::string_view name, const std::vector<std::string>& candi
 [[noreturn]] void ThrowUnknown(std::string_view what, std::string_view name,
                                const std::vector<std::string>& valid);
 
+// `text` with every control character (below 0x20, and 0x7f) written as \xHH, so that printing
+// it cannot move the cursor, recolour or retitle a terminal.
+std::string TerminalSafe(std::string_view text);
+
+// `text` as a CSV cell a spreadsheet shows as text: one that starts with = + - @, tab or CR and is
+// not a number gets a leading apostrophe (the OWASP advice against formula injection).
+std::string CsvSafe(std::string_view text);
+
 // Comma-joined list.
 std::string Join(const std::vector<std::string>& items, std::string_view sep = ", ");
 

@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 #include <signal.h>
 #include <sqlite3.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cstring>
@@ -14,7 +15,9 @@
 #include <utility>
 
 #include "core/error.h"
+#include "core/process.h"
 #include "core/serialize.h"
+#include "core/strings.h"
 
 namespace qwr::db {
 namespace {
@@ -126,15 +129,11 @@ double RealTimeNow() {
   return duration<double>(system_clock::now().time_since_epoch()).count();
 }
 
-// true if `pid` names no process on this host
-bool PidIsDead(int64_t pid) {
-  if (pid <= 0) return false;
-  return kill(static_cast<pid_t>(pid), 0) == -1 && errno == ESRCH;
-}
-
-// one CSV field, quoted per RFC 4180 when it holds a comma, quote, CR or LF
-std::string CsvField(std::string_view value) {
-  if (value.find_first_of(",\"\r\n") == std::string_view::npos) return std::string(value);
+// one CSV field, quoted per RFC 4180 when it holds a comma, quote, CR or LF; a text a
+// spreadsheet would take for a formula gets a leading apostrophe (core::CsvSafe)
+std::string CsvField(std::string_view raw) {
+  const std::string value = core::CsvSafe(raw);
+  if (value.find_first_of(",\"\r\n") == std::string_view::npos) return value;
   std::string out = "\"";
   for (char c : value) {
     if (c == '"') out += '"';
@@ -267,6 +266,13 @@ Store::~Store() {
 }
 
 void Store::Fail(const std::string& what) const {
+  if (db_ != nullptr && (sqlite3_errcode(db_) & 0xff) == SQLITE_FULL) {
+    const std::filesystem::path p(path_);
+    throw RuntimeError(fmt::format(
+        "database {}: the file system holding it ({}) is full; free space there and run the "
+        "command again (what failed: {})",
+        path_, p.has_parent_path() ? p.parent_path().string() : ".", what));
+  }
   throw RuntimeError(fmt::format("database {}: {}", path_, what));
 }
 
@@ -295,12 +301,17 @@ Store::Stmt Store::Prepare(const std::string& sql) {
 double Store::Now() const { return options_.clock ? options_.clock() : RealTimeNow(); }
 
 Store Store::Open(const std::string& path, StoreOptions options) {
+  if (path.empty()) throw core::UsageError("the database path is empty (pass --db FILE)");
   Store store(path, std::move(options));
+  if (store.options_.read_only) store.options_.create_if_missing = false;
   if (!store.options_.create_if_missing && !std::filesystem::exists(path)) {
     store.Fail("no such file");
   }
+  if (std::filesystem::is_directory(path)) store.Fail("is a folder, not a database file");
   const int flags =
-      SQLITE_OPEN_READWRITE | (store.options_.create_if_missing ? SQLITE_OPEN_CREATE : 0);
+      store.options_.read_only
+          ? SQLITE_OPEN_READONLY
+          : SQLITE_OPEN_READWRITE | (store.options_.create_if_missing ? SQLITE_OPEN_CREATE : 0);
   const int rc = sqlite3_open_v2(path.c_str(), &store.db_, flags, nullptr);
   if (rc != SQLITE_OK) {
     const std::string msg = store.db_ ? sqlite3_errmsg(store.db_) : sqlite3_errstr(rc);
@@ -310,11 +321,36 @@ Store Store::Open(const std::string& path, StoreOptions options) {
   sqlite3_busy_timeout(store.db_, static_cast<int>(store.options_.busy_timeout_seconds * 1000));
   // the first read tells a database from any other file
   {
-    const int version_rc =
-        sqlite3_exec(store.db_, "PRAGMA user_version", nullptr, nullptr, nullptr);
+    int version_rc = sqlite3_exec(store.db_, "PRAGMA user_version", nullptr, nullptr, nullptr);
+    // a WAL database in a folder this process cannot write, without its -shm file: SQLite can
+    // only read it as immutable (nobody can be writing it: nobody could create the -shm either)
+    if (version_rc != SQLITE_OK && store.options_.read_only &&
+        ::access(std::filesystem::path(std::filesystem::absolute(path)).parent_path().c_str(),
+                 W_OK) != 0) {
+      sqlite3_close_v2(store.db_);
+      store.db_ = nullptr;
+      std::string uri = "file:";
+      for (const char c : std::filesystem::absolute(path).string()) {
+        if (c == '%' || c == '?' || c == '#') {
+          uri += fmt::format("%{:02X}", static_cast<unsigned char>(c));
+        } else {
+          uri += c;
+        }
+      }
+      uri += "?immutable=1";
+      const int urc =
+          sqlite3_open_v2(uri.c_str(), &store.db_, SQLITE_OPEN_READONLY | SQLITE_OPEN_URI, nullptr);
+      if (urc != SQLITE_OK) store.Fail(fmt::format("cannot open: {}", sqlite3_errmsg(store.db_)));
+      version_rc = sqlite3_exec(store.db_, "PRAGMA user_version", nullptr, nullptr, nullptr);
+    }
     if (version_rc != SQLITE_OK) {
       store.Fail(fmt::format("not a usable qwr database ({})", sqlite3_errmsg(store.db_)));
     }
+  }
+  if (store.options_.read_only) {
+    store.Exec("PRAGMA query_only = ON");
+    store.CheckReadable();
+    return store;
   }
   store.Exec("PRAGMA foreign_keys = ON");
   // the switch to WAL needs an exclusive lock and SQLite does not wait on the busy handler for
@@ -342,6 +378,34 @@ Store Store::Open(const std::string& path, StoreOptions options) {
   store.Exec("PRAGMA synchronous = NORMAL");
   store.Migrate();
   return store;
+}
+
+void Store::CheckReadable() {
+  const int version = UserVersion();
+  int tables = 0;
+  {
+    Stmt s = Prepare(
+        "SELECT count(*) FROM sqlite_schema WHERE type = 'table' AND name IN ('runs', "
+        "'iterations', 'evals', 'iteration_stats', 'episodes', 'sweeps')");
+    if (s.Step()) tables = static_cast<int>(s.Int(0));
+  }
+  if (version == 0 || tables != static_cast<int>(std::size(kTables))) {
+    Fail(fmt::format(
+        "is not a qwr database (schema version {}, {} of the {} qwr tables); read-only commands "
+        "never add them",
+        version, tables, std::size(kTables)));
+  }
+  if (version > kSchemaVersion) {
+    Fail(fmt::format(
+        "was written by a newer qwr (schema {} > {}); use a newer qwr binary to open it", version,
+        kSchemaVersion));
+  }
+  if (version < kSchemaVersion) {
+    Fail(fmt::format(
+        "has the older schema {} (this qwr reads {}); a writing command (qwr run, qwr sweep, "
+        "qwr db merge --into) upgrades it",
+        version, kSchemaVersion));
+  }
 }
 
 int Store::UserVersion() {
@@ -487,7 +551,7 @@ LeaseResult Store::AcquireLease(const std::string& run_id, const std::string& ho
     result.holder =
         fmt::format("host {} pid {} (heartbeat {:.1f} s ago)", holder_host, holder_pid, age);
     const bool stale = age > stale_after_seconds;
-    const bool dead = holder_host == host && PidIsDead(holder_pid);
+    const bool dead = holder_host == host && core::ProcessIsGone(holder_pid);
     if (!stale && !dead) return result;  // the destructor rolls back the read
     result.took_over = true;
   }
@@ -552,6 +616,19 @@ void Store::SetProvenance(const std::string& run_id, const std::string& provenan
 void Store::RecordIteration(const std::string& run_id, const IterationRecord& r) {
   Transaction tx(*this);
   const double now = Now();
+  // a trainer that lost its lease writes nothing: the check and the writes are one transaction
+  if (!r.lease_host.empty()) {
+    Stmt s = Prepare("SELECT lease_host, lease_pid FROM runs WHERE run_id = ?1");
+    s.Bind(1, run_id);
+    if (!s.Step()) Fail(fmt::format("no run {} to record an iteration of", run_id));
+    if (s.Text(0) != r.lease_host || s.Int(1) != r.lease_pid) {
+      throw LeaseLost(fmt::format(
+          "run {}: the lease of host {} pid {} was taken over by host {} pid {}; this trainer "
+          "stops without recording iteration {}",
+          run_id, r.lease_host, r.lease_pid, s.Text(0).empty() ? "(none)" : s.Text(0), s.Int(1),
+          r.iteration));
+    }
+  }
   {
     Stmt s = Prepare(
         "UPDATE runs SET env_steps = ?2, iterations = ?3, wall_seconds = ?4, cpu_seconds = ?5, "
@@ -612,6 +689,28 @@ void Store::RecordIteration(const std::string& run_id, const IterationRecord& r)
         .Bind(6, e.length)
         .Run();
   }
+  tx.Commit();
+}
+
+void Store::ReplaceIterations(const std::string& run_id,
+                              const std::vector<IterationRecord>& records) {
+  if (records.empty()) Fail(fmt::format("no iterations to replace those of run {} with", run_id));
+  Transaction tx(*this);
+  if (!records.front().lease_host.empty()) {
+    // the lease check of RecordIteration, before anything is deleted
+    Stmt s = Prepare("SELECT lease_host, lease_pid FROM runs WHERE run_id = ?1");
+    s.Bind(1, run_id);
+    if (!s.Step()) Fail(fmt::format("no run {} to replace the iterations of", run_id));
+    if (s.Text(0) != records.front().lease_host || s.Int(1) != records.front().lease_pid) {
+      throw LeaseLost(fmt::format("run {}: the lease was taken over by host {} pid {}", run_id,
+                                  s.Text(0), s.Int(1)));
+    }
+  }
+  for (const char* table : {"evals", "iteration_stats", "episodes", "iterations"}) {
+    Stmt s = Prepare(fmt::format("DELETE FROM {} WHERE run_id = ?1", table));
+    s.Bind(1, run_id).Run();
+  }
+  for (const IterationRecord& r : records) RecordIteration(run_id, r);
   tx.Commit();
 }
 
@@ -726,12 +825,60 @@ const std::vector<std::string>& Store::TableNames() {
 }
 
 void Store::Merge(const std::vector<std::string>& shard_paths) {
-  for (const std::string& shard : shard_paths) MergeOne(shard);
+  // every shard is checked and copied into temporary tables first (ATTACH cannot run inside a
+  // transaction), then all of them are folded in with one write transaction
+  std::vector<std::string> aliases;
+  struct DropTemps {
+    Store* store;
+    std::vector<std::string>* aliases;
+    ~DropTemps() {
+      for (const std::string& a : *aliases) {
+        for (const TableInfo& t : kTables) {
+          const std::string sql = fmt::format("DROP TABLE IF EXISTS temp.{}_{}", a, t.name);
+          sqlite3_exec(store->db_, sql.c_str(), nullptr, nullptr, nullptr);
+        }
+      }
+    }
+  } drop{this, &aliases};
+  for (size_t i = 0; i < shard_paths.size(); ++i) {
+    aliases.push_back(fmt::format("merge{}", i));
+    MergeOne(shard_paths[i], aliases.back());
+  }
+  Transaction tx(*this);
+  for (const std::string& a : aliases) {
+    // runs: copy new ones; replace ours only by a row that is further along
+    Exec(fmt::format(
+        "INSERT INTO main.runs ({0}) SELECT {0} FROM temp.{1}_runs WHERE true "
+        "ON CONFLICT (run_id) DO UPDATE SET "
+        "algo = excluded.algo, preset = excluded.preset, label = excluded.label, "
+        "env = excluded.env, suite = excluded.suite, seed = excluded.seed, "
+        "settings = excluded.settings, budget_steps = excluded.budget_steps, "
+        "status = excluded.status, message = excluded.message, env_steps = excluded.env_steps, "
+        "iterations = excluded.iterations, lease_host = excluded.lease_host, "
+        "lease_pid = excluded.lease_pid, lease_heartbeat = excluded.lease_heartbeat, "
+        "provenance = excluded.provenance, created = excluded.created, "
+        "started = excluded.started, finished = excluded.finished, "
+        "wall_seconds = excluded.wall_seconds, cpu_seconds = excluded.cpu_seconds, "
+        "checkpoint_path = excluded.checkpoint_path, sweep = excluded.sweep "
+        "WHERE excluded.env_steps > runs.env_steps OR (excluded.env_steps = runs.env_steps AND "
+        "excluded.status = 'done' AND runs.status <> 'done')",
+        kRunColumns, a));
+    for (const TableInfo& t : kTables) {
+      if (std::string_view(t.name) == "runs") continue;
+      Exec(fmt::format("INSERT OR IGNORE INTO main.{0} SELECT * FROM temp.{1}_{0}", t.name, a));
+    }
+  }
+  tx.Commit();
 }
 
-void Store::MergeOne(const std::string& shard) {
+void Store::MergeOne(const std::string& shard, const std::string& alias) {
   if (!std::filesystem::is_regular_file(shard)) {
     Fail(fmt::format("shard {} does not exist or is not a file", shard));
+  }
+  std::error_code ec;
+  if (std::filesystem::equivalent(shard, path_, ec)) {
+    throw core::UsageError(fmt::format(
+        "cannot merge {} into itself: a shard must be another database than --into", shard));
   }
   // ATTACH cannot run inside a transaction; DETACH on every way out
   {
@@ -763,29 +910,16 @@ void Store::MergeOne(const std::string& shard) {
                     "written by the same qwr schema",
                     shard, version, kSchemaVersion));
   }
-  Transaction tx(*this);
-  // runs: copy new ones; replace ours only by a row that is further along
-  Exec(fmt::format(
-      "INSERT INTO main.runs ({0}) SELECT {0} FROM shard.runs WHERE true "
-      "ON CONFLICT (run_id) DO UPDATE SET "
-      "algo = excluded.algo, preset = excluded.preset, label = excluded.label, "
-      "env = excluded.env, suite = excluded.suite, seed = excluded.seed, "
-      "settings = excluded.settings, budget_steps = excluded.budget_steps, "
-      "status = excluded.status, message = excluded.message, env_steps = excluded.env_steps, "
-      "iterations = excluded.iterations, lease_host = excluded.lease_host, "
-      "lease_pid = excluded.lease_pid, lease_heartbeat = excluded.lease_heartbeat, "
-      "provenance = excluded.provenance, created = excluded.created, "
-      "started = excluded.started, finished = excluded.finished, "
-      "wall_seconds = excluded.wall_seconds, cpu_seconds = excluded.cpu_seconds, "
-      "checkpoint_path = excluded.checkpoint_path, sweep = excluded.sweep "
-      "WHERE excluded.env_steps > runs.env_steps OR (excluded.env_steps = runs.env_steps AND "
-      "excluded.status = 'done' AND runs.status <> 'done')",
-      kRunColumns));
   for (const TableInfo& t : kTables) {
-    if (std::string_view(t.name) == "runs") continue;
-    Exec(fmt::format("INSERT OR IGNORE INTO main.{0} SELECT * FROM shard.{0}", t.name));
+    char* err = nullptr;
+    const std::string sql =
+        fmt::format("CREATE TEMP TABLE {0}_{1} AS SELECT * FROM shard.{1}", alias, t.name);
+    if (sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &err) != SQLITE_OK) {
+      const std::string msg = err ? err : sqlite3_errmsg(db_);
+      sqlite3_free(err);
+      Fail(fmt::format("cannot read table {} of shard {}: {}", t.name, shard, msg));
+    }
   }
-  tx.Commit();
 }
 
 void Store::ExportCsv(const std::string& dir) {

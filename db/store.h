@@ -22,6 +22,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -140,6 +141,16 @@ struct IterationRecord {
   std::vector<Stat> stats;
   std::vector<EpisodeSummary> episodes;
   std::string checkpoint_path;  // the checkpoint written after this iteration; empty = unchanged
+  // when set, the iteration is stored only while lease_host + lease_pid hold the run's lease;
+  // otherwise RecordIteration throws LeaseLost and stores nothing
+  std::string lease_host;
+  int64_t lease_pid = 0;
+};
+
+// RecordIteration found the run's lease held by another process: nothing was stored.
+class LeaseLost : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
 };
 
 // One row of `sweeps`.
@@ -171,6 +182,9 @@ struct StoreOptions {
   std::function<double()> clock = nullptr;
   // false: a missing file is a RuntimeError instead of a new database (for read-only commands)
   bool create_if_missing = true;
+  // true: open read-only (implies !create_if_missing); nothing in the file or its folder is
+  // changed, and a file without the qwr schema is refused instead of given one
+  bool read_only = false;
 };
 
 class Transaction;
@@ -180,7 +194,7 @@ class Store {
  public:
   // Opens or creates the database at `path`, migrating its schema forward. Throws
   // core::RuntimeError naming the file if it is not a database, cannot be opened, or was written
-  // by a newer schema.
+  // by a newer schema; read-only, also if it is not a qwr database or of an older schema.
   static Store Open(const std::string& path, StoreOptions options = {});
 
   Store(Store&& other) noexcept;
@@ -239,6 +253,11 @@ class Store {
   // transaction. Re-recording an iteration already stored leaves its rows unchanged.
   void RecordIteration(const std::string& run_id, const IterationRecord& record);
 
+  // Replaces every stored iteration of the run by `records` (a restarted run that has caught up
+  // with the attempt it replaces), in one transaction: readers see the old rows or the new ones.
+  // With a lease in the records, throws LeaseLost and changes nothing if it is not held.
+  void ReplaceIterations(const std::string& run_id, const std::vector<IterationRecord>& records);
+
   // Removes every row of iterations after `iteration` (for a resume from an older checkpoint)
   // and rolls the run's env_steps, iterations, wall and CPU seconds back to that iteration's.
   void DeleteAfterIteration(const std::string& run_id, int64_t iteration);
@@ -258,7 +277,9 @@ class Store {
   // All sweeps, ordered by name.
   std::vector<SweepRecord> Sweeps();
 
-  // Folds each shard database into this one, one transaction per shard. Child rows are inserted
+  // Folds the shard databases into this one in a single transaction: either every shard is
+  // merged or, on any error, nothing is. Every shard is checked before the first row is copied;
+  // a shard that is this database itself is refused (core::UsageError). Child rows are inserted
   // with INSERT OR IGNORE. A shard's run row replaces this database's row only if it is further
   // along: more env_steps, or as many env_steps and done where this one is not; a run missing
   // here is copied. Repeating a merge changes nothing. Throws core::RuntimeError naming the
@@ -266,7 +287,9 @@ class Store {
   void Merge(const std::vector<std::string>& shard_paths);
 
   // Writes <dir>/<table>.csv for every table: a header row, then the rows in primary-key order,
-  // RFC 4180 quoting, CRLF line ends; NULL is an empty field. Creates `dir` if needed.
+  // RFC 4180 quoting, CRLF line ends; NULL is an empty field; a text field that a spreadsheet
+  // would run as a formula (it starts with = + - @, tab or CR and is not a number) is written
+  // with a leading apostrophe. Creates `dir` if needed.
   void ExportCsv(const std::string& dir);
 
   // The text of PRAGMA integrity_check ("ok" for a healthy file).
@@ -287,7 +310,8 @@ class Store {
   Stmt Prepare(const std::string& sql);
   [[noreturn]] void Fail(const std::string& what) const;
   void Migrate();
-  void MergeOne(const std::string& shard);
+  void CheckReadable();
+  void MergeOne(const std::string& shard, const std::string& alias);
   RunRecord ReadRun(Stmt& stmt);
 
   std::string path_;

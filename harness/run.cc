@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
@@ -16,8 +18,10 @@
 #include "core/error.h"
 #include "core/hash.h"
 #include "core/interrupt.h"
+#include "core/process.h"
 #include "core/provenance.h"
 #include "core/serialize.h"
+#include "core/strings.h"
 #include "db/store.h"
 #include "envs/registry.h"
 #include "harness/experiment.h"
@@ -28,8 +32,10 @@ namespace {
 
 constexpr std::string_view kCheckpointMagic = "qwr-checkpoint";
 // 2: the results version follows the code version
-// 3 adds the GEMM backend after the run's wall and CPU seconds
-constexpr uint64_t kCheckpointFormat = 3;
+// 3: the GEMM backend follows the run's wall and CPU seconds
+// 4: the payload is length-prefixed and carries a checksum; it holds the GEMM backend and the
+//    iterations a restart has trained but not yet stored (formats 2 and 3 are still read)
+constexpr uint64_t kCheckpointFormat = 4;
 // what format-2 checkpoints were computed with: every build before the backend existed
 constexpr std::string_view kLegacyGemmBackend = "eigen 3.4.0 -march=x86-64-v3 threads=1";
 
@@ -51,51 +57,124 @@ std::string ProvenanceText() {
   return out;
 }
 
-std::string CheckpointPath(const RunOptions& options, const std::string& run_id) {
-  std::string dir = options.checkpoint_dir;
-  if (dir.empty()) dir = options.db_path + ".checkpoints";
-  std::filesystem::create_directories(dir);
-  return (std::filesystem::path(dir) / (run_id + ".ckpt")).string();
+// <dir>/<run id>.ckpt with an absolute path (stored in the runs table, so that the run is found
+// again from any working directory)
+std::string CheckpointIn(const std::string& dir, const std::string& run_id) {
+  return std::filesystem::absolute(std::filesystem::path(dir) / (run_id + ".ckpt"))
+      .lexically_normal()
+      .string();
 }
 
-// The checkpoint: a header that ties it to one run and one format, the run's totals, then the
-// whole experiment state.
+std::string DefaultCheckpoint(const RunOptions& options, const std::string& run_id) {
+  return CheckpointIn(options.db_path + ".checkpoints", run_id);
+}
+
+// Iterations a restart has trained while the rows of the attempt it replaces stay stored; they
+// replace those rows once the restart reaches `replace_at` env steps. Not staging: replace_at 0.
+struct Staged {
+  int64_t replace_at = 0;
+  std::vector<db::IterationRecord> records;
+};
+
+void WriteStaged(core::Writer& out, const Staged& staged) {
+  out.Tag("staged");
+  out.I64(staged.replace_at);
+  out.U64(staged.records.size());
+  for (const db::IterationRecord& r : staged.records) {
+    out.I64(r.iteration);
+    out.I64(r.env_steps);
+    out.F64(r.wall_seconds);
+    out.F64(r.cpu_seconds);
+    out.U8(r.eval.has_value());
+    if (r.eval) {
+      out.F64(r.eval->mean_return);
+      out.F64(r.eval->std_return);
+      out.I64(r.eval->episodes);
+      out.F64(r.eval->wall_seconds);
+    }
+    out.U64(r.stats.size());
+    for (const db::Stat& st : r.stats) {
+      out.Str(st.key);
+      out.F64(st.value);
+    }
+    out.U64(r.episodes.size());
+    for (const db::EpisodeSummary& e : r.episodes) {
+      out.I64(e.episode);
+      out.I64(e.env_steps);
+      out.F64(e.episode_return);
+      out.I64(e.length);
+    }
+    out.Str(r.checkpoint_path);
+  }
+}
+
+Staged ReadStaged(core::Reader& in) {
+  in.Tag("staged");
+  Staged staged;
+  staged.replace_at = in.I64();
+  const uint64_t n = in.U64();
+  for (uint64_t i = 0; i < n; ++i) {
+    db::IterationRecord r;
+    r.iteration = in.I64();
+    r.env_steps = in.I64();
+    r.wall_seconds = in.F64();
+    r.cpu_seconds = in.F64();
+    if (in.U8() != 0) {
+      db::EvalSummary e;
+      e.mean_return = in.F64();
+      e.std_return = in.F64();
+      e.episodes = in.I64();
+      e.wall_seconds = in.F64();
+      r.eval = e;
+    }
+    const uint64_t n_stats = in.U64();
+    for (uint64_t k = 0; k < n_stats; ++k) {
+      db::Stat st;
+      st.key = in.Str();
+      st.value = in.F64();
+      r.stats.push_back(std::move(st));
+    }
+    const uint64_t n_episodes = in.U64();
+    for (uint64_t k = 0; k < n_episodes; ++k) {
+      db::EpisodeSummary e;
+      e.episode = in.I64();
+      e.env_steps = in.I64();
+      e.episode_return = in.F64();
+      e.length = in.I64();
+      r.episodes.push_back(e);
+    }
+    r.checkpoint_path = in.Str();
+    staged.records.push_back(std::move(r));
+  }
+  return staged;
+}
+
+// The checkpoint: magic and format, a checksum of the payload, then the payload: the run it
+// belongs to, the version that wrote it, the run's totals, the staged iterations of a restart
+// and the whole experiment state.
 void WriteCheckpoint(const std::string& path, const std::string& run_id,
-                     const Experiment& experiment, double wall, double cpu) {
+                     const Experiment& experiment, double wall, double cpu, const Staged& staged) {
+  core::Writer payload;
+  payload.Str(run_id);
+  payload.Str(core::VersionString());
+  payload.I64(core::kResultsVersion);
+  payload.F64(wall);
+  payload.F64(cpu);
+  payload.Str(nn::GemmBackendString());
+  WriteStaged(payload, staged);
+  experiment.Save(payload);
   core::Writer out;
   out.Tag(kCheckpointMagic);
   out.U64(kCheckpointFormat);
-  out.Str(run_id);
-  out.Str(core::VersionString());
-  out.I64(core::kResultsVersion);
-  out.F64(wall);
-  out.F64(cpu);
-  out.Str(nn::GemmBackendString());
-  experiment.Save(out);
+  out.U64(core::Hash64(payload.bytes()));
+  out.Str(payload.bytes());
   core::WriteFileAtomic(path, out.bytes());
 }
 
-// Loads a checkpoint into `experiment`; RuntimeError if it belongs to another run or format.
-void ReadCheckpoint(const std::string& path, const std::string& run_id, Experiment& experiment,
-                    double& wall, double& cpu) {
-  const std::string bytes = core::ReadFile(path);
-  core::Reader in(bytes, "checkpoint " + path);
-  try {
-    in.Tag(kCheckpointMagic);
-  } catch (const core::RuntimeError&) {
-    throw core::RuntimeError(path + " is not a qwr checkpoint");
-  }
-  const uint64_t format = in.U64();
-  if (format != kCheckpointFormat && format != 2) {
-    // format 1 predates the results version: its runs computed results version 1
-    in.Fail(fmt::format("checkpoint format {} is not this build's format {}{}", format,
-                        kCheckpointFormat,
-                        format == 1 ? fmt::format(" (it was written under results version 1, this "
-                                                  "binary computes results version {}; a run is "
-                                                  "resumed only under its own results version)",
-                                                  core::kResultsVersion)
-                                    : ""));
-  }
+// What follows the format in a checkpoint of format 4 (inside the checksummed payload), 3 or 2
+// (directly, without staged iterations; 2 also without the backend), read into `experiment`.
+Staged ReadBody(core::Reader& in, const std::string& run_id, uint64_t format,
+                Experiment& experiment, double& wall, double& cpu) {
   const std::string id = in.Str();
   if (id != run_id) in.Fail("checkpoint of run " + id + ", not of run " + run_id);
   // any binary of the same results version may resume: the code version is informational
@@ -122,12 +201,40 @@ void ReadCheckpoint(const std::string& path, const std::string& run_id, Experime
                     "kernels",
                     backend, nn::GemmBackendString()));
   }
+  Staged staged = format >= 4 ? ReadStaged(in) : Staged{};
   experiment.Load(in);
   if (!in.AtEnd()) in.Fail("trailing bytes after the experiment state");
+  return staged;
+}
+
+// Loads a checkpoint into `experiment`; RuntimeError if it is damaged or belongs to another run,
+// format or results version.
+Staged ReadCheckpoint(const std::string& path, const std::string& run_id, Experiment& experiment,
+                      double& wall, double& cpu) {
+  const std::string bytes = core::ReadFile(path);
+  {
+    // formats 2 and 3 had no checksum: still read, so that runs in progress resume
+    core::Reader in(bytes, "checkpoint " + path);
+    bool ours = true;
+    try {
+      in.Tag(kCheckpointMagic);
+    } catch (const core::RuntimeError&) {
+      ours = false;
+    }
+    if (ours) {
+      const uint64_t format = in.U64();
+      if (format == 2 || format == 3) return ReadBody(in, run_id, format, experiment, wall, cpu);
+    }
+  }
+  const std::string payload = CheckpointPayload(bytes, path);
+  core::Reader in(payload, "checkpoint " + path);
+  return ReadBody(in, run_id, kCheckpointFormat, experiment, wall, cpu);
 }
 
 // Keeps the lease fresh from a thread of its own (with its own connection) while a long
-// iteration runs.
+// iteration runs. When the lease turns out to be another process's (this one was stopped or
+// stalled past the stale time and a second trainer took over) it requests a stop, which the
+// training loops poll: the trainer ends within one heartbeat period.
 class HeartbeatThread {
  public:
   HeartbeatThread(std::string db_path, std::string run_id, std::string host, int64_t pid,
@@ -138,7 +245,12 @@ class HeartbeatThread {
             std::unique_lock lock(mutex_);
             while (!stop_) {
               cv_.wait_for(lock, std::chrono::duration<double>(period_seconds));
-              if (!stop_) store.Heartbeat(run_id, host, pid);
+              if (stop_) break;
+              if (!store.Heartbeat(run_id, host, pid)) {
+                lost_ = true;
+                core::RequestStop(0);
+                break;
+              }
             }
           } catch (const std::exception& e) {
             // the per-iteration record refreshes the heartbeat too; a busy database is survivable
@@ -153,11 +265,13 @@ class HeartbeatThread {
     cv_.notify_all();
     thread_.join();
   }
+  bool lost() const { return lost_; }
 
  private:
   std::mutex mutex_;
   std::condition_variable cv_;
   bool stop_ = false;
+  std::atomic<bool> lost_{false};
   std::thread thread_;
 };
 
@@ -172,7 +286,46 @@ std::string NonFinite(const algorithms::IterationStats& stats, const algorithms:
 
 }  // namespace
 
+std::string CheckpointPayload(std::string_view bytes, const std::string& source) {
+  core::Reader in(bytes, "checkpoint " + source);
+  try {
+    in.Tag(kCheckpointMagic);
+  } catch (const core::RuntimeError&) {
+    throw core::RuntimeError(source + " is not a qwr checkpoint");
+  }
+  const uint64_t format = in.U64();
+  if (format != kCheckpointFormat) {
+    // format 1 predates the results version: its runs computed results version 1
+    in.Fail(fmt::format("checkpoint format {} is not this build's format {}{}", format,
+                        kCheckpointFormat,
+                        format == 1 ? fmt::format(" (it was written under results version 1, this "
+                                                  "binary computes results version {}; a run is "
+                                                  "resumed only under its own results version)",
+                                                  core::kResultsVersion)
+                                    : ""));
+  }
+  const uint64_t checksum = in.U64();
+  std::string payload = in.Str();
+  if (!in.AtEnd()) in.Fail("trailing bytes after the checkpoint payload");
+  if (core::Hash64(payload) != checksum) {
+    in.Fail(fmt::format(
+        "checksum mismatch (stored {}, computed {}): the file is damaged; it is refused so that "
+        "the run stays reproducible",
+        core::Hex64(checksum), core::Hex64(core::Hash64(payload))));
+  }
+  return payload;
+}
+
 ResolvedRun ResolveRun(const RunOptions& options) {
+  if (options.eval_episodes < 1) {
+    throw core::UsageError(fmt::format(
+        "--eval-episodes must be a positive number of episodes, got {}", options.eval_episodes));
+  }
+  if (!(options.stale_lease_seconds > 0)) {
+    throw core::UsageError(
+        fmt::format("--stale-lease-seconds must be positive, got {}", options.stale_lease_seconds));
+  }
+  if (options.db_path.empty()) throw core::UsageError("--db must name a database file");
   const auto env = envs::MakeEnv(options.env);
   const algorithms::AlgoConfig config = algorithms::Resolve(
       options.algo, options.preset, options.env, env->spec().suite, options.overrides);
@@ -195,10 +348,16 @@ ResolvedRun ResolveRun(const RunOptions& options) {
 }
 
 int TrainRun(const RunOptions& options) {
+  // main() installs them first thing; again here for callers that are not the qwr binary
+  core::InstallStopHandlers();
   const ResolvedRun r = ResolveRun(options);
   // before anything is stored: the thread count is part of the recorded GEMM backend
   nn::SetGemmThreads(options.threads);
-  core::InstallStopHandlers();
+  if (core::StopRequested()) {
+    std::fprintf(stderr, "run %s interrupted by signal %d before it started; resumable\n",
+                 r.run_id.c_str(), core::StopSignal());
+    return core::kExitInterrupted;
+  }
   db::Store store = db::Store::Open(options.db_path);
 
   db::RunRecord record;
@@ -213,12 +372,21 @@ int TrainRun(const RunOptions& options) {
   record.budget_steps = r.budget_steps;
   if (!options.sweep.empty()) record.sweep = options.sweep;
   const db::RunRecord stored = store.UpsertRun(record);
-  if (stored.status == db::RunStatus::kDone && stored.env_steps >= r.budget_steps) {
+  if (stored.status == db::RunStatus::kDone && stored.env_steps >= r.budget_steps &&
+      !options.restart) {
     if (!options.quiet) {
       std::fprintf(stderr, "run %s is done (%lld env steps); nothing to do\n", r.run_id.c_str(),
                    static_cast<long long>(stored.env_steps));
     }
     return core::kExitOk;
+  }
+  const int64_t stored_iterations = static_cast<int64_t>(store.Iterations(r.run_id).size());
+  const bool has_rows = stored_iterations > 0 || stored.iterations > 0;
+  if (options.restart && has_rows && r.budget_steps < stored.env_steps) {
+    throw core::UsageError(fmt::format(
+        "--restart with --steps {} would end before the {} env steps run {} has stored, and so "
+        "drop stored results; pass --steps {} or more",
+        r.budget_steps, stored.env_steps, r.run_id, stored.env_steps));
   }
 
   // one trainer per run: refuse while another live process holds the lease
@@ -227,41 +395,131 @@ int TrainRun(const RunOptions& options) {
   const db::LeaseResult lease =
       store.AcquireLease(r.run_id, host, pid, options.stale_lease_seconds);
   if (!lease.acquired) {
-    throw core::RuntimeError(
-        fmt::format("run {} is being trained by {}; not starting a second "
-                    "trainer",
-                    r.run_id, lease.holder));
+    throw core::BusyError(fmt::format(
+        "run {} is being trained by {}; not starting a second trainer", r.run_id, lease.holder));
   }
   struct LeaseGuard {
     db::Store& store;
     const std::string &run_id, &host;
     int64_t pid;
-    ~LeaseGuard() { store.ReleaseLease(run_id, host, pid); }
+    ~LeaseGuard() {
+      try {
+        store.ReleaseLease(run_id, host, pid);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "cannot release the lease of run %s: %s\n", run_id.c_str(), e.what());
+      }
+    }
   } lease_guard{store, r.run_id, host, pid};
   HeartbeatThread heartbeat(options.db_path, r.run_id, host, pid,
-                            /*period_seconds=*/std::max(1.0, options.stale_lease_seconds / 6));
+                            /*period_seconds=*/std::max(0.5, options.stale_lease_seconds / 6));
 
-  // resume state first: a refused checkpoint marks the run failed and changes nothing else
+  // where the checkpoint is: the folder given, else where the run last wrote it (the runs table
+  // keeps the path: a merged database, another working directory), else the default folder
+  const std::string written_to =
+      options.checkpoint_dir.empty()
+          ? (stored.checkpoint_path.empty() ? DefaultCheckpoint(options, r.run_id)
+                                            : stored.checkpoint_path)
+          : CheckpointIn(options.checkpoint_dir, r.run_id);
+  std::vector<std::string> candidates = {written_to};
+  for (const std::string& c : {stored.checkpoint_path, DefaultCheckpoint(options, r.run_id)}) {
+    if (!c.empty() && std::find(candidates.begin(), candidates.end(), c) == candidates.end()) {
+      candidates.push_back(c);
+    }
+  }
+  std::string read_from;
+  for (const std::string& c : candidates) {
+    if (std::filesystem::is_regular_file(c)) {
+      read_from = c;
+      break;
+    }
+  }
+  {
+    std::error_code ec;
+    std::filesystem::create_directories(std::filesystem::path(written_to).parent_path(), ec);
+    if (ec) {
+      throw core::RuntimeError(
+          fmt::format("cannot create the checkpoint folder of {}: {}", written_to, ec.message()));
+    }
+  }
+  // temporary files of this host's dead writers (a kill during a checkpoint write)
+  for (const std::string& c : candidates) core::RemoveStaleTemps(c);
+
+  // without a checkpoint, only the rows of a first iteration may be redone: they are what a kill
+  // between recording it and writing its checkpoint leaves, and the fresh state they are redone
+  // from needs no file
+  const int64_t stored_last = std::max(stored_iterations, stored.iterations);
+  Staged staged;
+  if (!options.restart && read_from.empty() && stored_last > 1) {
+    std::string where;
+    for (const std::string& c : candidates) where += (where.empty() ? "" : " nor at ") + c;
+    throw core::UsageError(fmt::format(
+        "run {} has {} stored iterations ({} env steps) but its checkpoint is not at {}; "
+        "nothing was changed. If the checkpoint was moved, pass --checkpoint-dir with the folder "
+        "that holds {}.ckpt; to train the run again from scratch pass --restart (the stored "
+        "results stay, and reports show them, until the new attempt reaches {} env steps; then "
+        "they are replaced in one transaction)",
+        r.run_id, stored_last, stored.env_steps, where, r.run_id, stored.env_steps));
+  }
+
+  // resume state first: a refused checkpoint changes nothing stored; a run that was not done is
+  // marked failed
+  const bool was_done = stored.status == db::RunStatus::kDone;
   const algorithms::AlgoConfig config{r.algo, r.preset, r.env, r.suite, r.settings, 0};
   std::unique_ptr<Experiment> experiment;
-  const std::string checkpoint = CheckpointPath(options, r.run_id);
   double wall0 = 0, cpu0 = 0;
   try {
     experiment = BuildExperiment(config, r.seed, r.budget_steps, options.eval_episodes);
-    if (std::filesystem::exists(checkpoint)) {
-      ReadCheckpoint(checkpoint, r.run_id, *experiment, wall0, cpu0);
+    if (options.restart) {
+      // a restart in progress is continued; any other checkpoint (or a damaged one) is set aside
+      try {
+        if (!read_from.empty())
+          staged = ReadCheckpoint(read_from, r.run_id, *experiment, wall0, cpu0);
+      } catch (const core::RuntimeError& e) {
+        std::fprintf(stderr, "--restart: not resuming from %s: %s\n", read_from.c_str(), e.what());
+      }
+      if (staged.replace_at == 0) {
+        experiment = BuildExperiment(config, r.seed, r.budget_steps, options.eval_episodes);
+        wall0 = cpu0 = 0;
+        staged = Staged{};
+        if (has_rows) staged.replace_at = std::max<int64_t>(stored.env_steps, 1);
+      }
+    } else if (!read_from.empty()) {
+      staged = ReadCheckpoint(read_from, r.run_id, *experiment, wall0, cpu0);
     }
   } catch (const std::exception& e) {
-    store.SetStatus(r.run_id, db::RunStatus::kFailed, std::string("cannot resume: ") + e.what());
+    if (!was_done) {
+      store.SetStatus(r.run_id, db::RunStatus::kFailed, std::string("cannot resume: ") + e.what());
+    }
     throw;
   }
+  const bool staging = staged.replace_at > 0;
   if (r.budget_steps != stored.budget_steps) store.SetBudget(r.run_id, r.budget_steps);
   store.SetProvenance(r.run_id, ProvenanceText());
-  store.SetStatus(r.run_id, db::RunStatus::kRunning,
-                  lease.took_over ? "took over the lease of " + lease.holder : "");
-  // rows recorded after the checkpoint (a kill between record and checkpoint) are redone
-  store.DeleteAfterIteration(r.run_id, experiment->iteration());
+  // a finished run whose restart has not caught up yet stays what reports show
+  if (staging && was_done) {
+    store.SetStatus(r.run_id, db::RunStatus::kDone,
+                    fmt::format("restart in progress (host {} pid {}); these results stay until it "
+                                "reaches {} env steps",
+                                host, pid, staged.replace_at));
+  } else {
+    store.SetStatus(r.run_id, db::RunStatus::kRunning,
+                    lease.took_over ? "took over the lease of " + lease.holder : "");
+  }
+  // rows recorded after the checkpoint (a kill between record and checkpoint) are redone from
+  // it: it was read and verified above; a restart keeps the rows it replaces
+  if (!staging) store.DeleteAfterIteration(r.run_id, experiment->iteration());
   experiment->set_budget(r.budget_steps);
+
+  // an extension of a finished run that stops short leaves it finished at its old budget
+  auto keep_done = [&](const std::string& why) {
+    if (!was_done || options.restart) return false;
+    store.SetBudget(r.run_id, stored.budget_steps);
+    store.SetStatus(r.run_id, db::RunStatus::kDone,
+                    fmt::format("extension to {} env steps {}; run again with --steps {} to "
+                                "continue it",
+                                r.budget_steps, why, r.budget_steps));
+    return true;
+  };
 
   Progress progress(stderr);
   // the first line then shows the first iteration's own rate
@@ -269,16 +527,22 @@ int TrainRun(const RunOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   const double cpu_start = CpuSeconds();
   double last_eval = NAN;
-  const std::string name = fmt::format("{} {} seed {}", r.label, r.env, r.seed);
+  const std::string name = core::TerminalSafe(fmt::format("{} {} seed {}", r.label, r.env, r.seed));
   try {
     while (!experiment->Done()) {
       const IterationResult result = experiment->RunIteration();
+      if (heartbeat.lost()) throw db::LeaseLost("the lease was taken over");
       if (const std::string bad = NonFinite(result.stats, experiment->agent()); !bad.empty()) {
         const std::string message =
             fmt::format("diverged at iteration {}: {}", result.iteration + 1, bad);
-        store.SetStatus(r.run_id, db::RunStatus::kDiverged, message);
+        if (staging) {
+          store.SetStatus(r.run_id, was_done ? db::RunStatus::kDone : db::RunStatus::kDiverged,
+                          "restart " + message + "; the stored results are kept");
+        } else if (!keep_done(message)) {
+          store.SetStatus(r.run_id, db::RunStatus::kDiverged, message);
+        }
         std::fprintf(stderr, "\nrun %s %s\n", r.run_id.c_str(), message.c_str());
-        return core::kExitRuntime;
+        return core::kExitDiverged;
       }
       const double wall =
           wall0 + std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -294,11 +558,26 @@ int TrainRun(const RunOptions& options) {
       for (const auto& e : result.episodes) {
         rec.episodes.push_back({e.index, e.end_env_steps, e.ret, e.length});
       }
-      rec.checkpoint_path = checkpoint;
+      rec.checkpoint_path = written_to;
+      rec.lease_host = host;
+      rec.lease_pid = pid;
       // record, then checkpoint: a kill in between redoes this iteration from the previous
       // checkpoint and DeleteAfterIteration drops its rows first
-      store.RecordIteration(r.run_id, rec);
-      WriteCheckpoint(checkpoint, r.run_id, *experiment, wall, cpu);
+      if (staged.replace_at > 0) {
+        // a restart: held back (in the checkpoint) until it reaches the stored env steps, then
+        // the stored rows are replaced by it in one transaction
+        staged.records.push_back(std::move(rec));
+        if (staged.records.back().env_steps >= staged.replace_at || experiment->Done()) {
+          store.ReplaceIterations(r.run_id, staged.records);
+          staged = Staged{};
+          store.SetStatus(r.run_id, db::RunStatus::kRunning, "restarted");
+        } else if (!store.Heartbeat(r.run_id, host, pid)) {
+          throw db::LeaseLost("the lease was taken over");
+        }
+      } else {
+        store.RecordIteration(r.run_id, rec);
+      }
+      WriteCheckpoint(written_to, r.run_id, *experiment, wall, cpu, staged);
       last_eval = result.eval.mean_return;
       if (!options.quiet) {
         progress.Update(
@@ -307,17 +586,44 @@ int TrainRun(const RunOptions& options) {
       }
       core::ThrowIfStopRequested();
     }
+  } catch (const db::LeaseLost& e) {
+    // the run is another trainer's now: its status, rows and checkpoint are left to it
+    progress.Finish();
+    std::fprintf(stderr,
+                 "run %s stopped: another trainer took its lease over (%s); nothing more "
+                 "is written by this process\n",
+                 r.run_id.c_str(), e.what());
+    return core::kExitInterrupted;
   } catch (const core::Interrupted&) {
     progress.Finish();
+    if (heartbeat.lost()) {
+      std::fprintf(stderr,
+                   "run %s stopped: another trainer took its lease over; nothing more "
+                   "is written by this process\n",
+                   r.run_id.c_str());
+      return core::kExitInterrupted;
+    }
     const std::string message =
         fmt::format("interrupted by signal {} after iteration {}; resumable", core::StopSignal(),
                     experiment->iteration());
-    store.SetStatus(r.run_id, db::RunStatus::kInterrupted, message);
+    if (staging && was_done) {
+      store.SetStatus(r.run_id, db::RunStatus::kDone,
+                      "restart " + message +
+                          "; run again to continue it; the stored results are "
+                          "kept until it catches up");
+    } else if (!keep_done(message)) {
+      store.SetStatus(r.run_id, db::RunStatus::kInterrupted, message);
+    }
     std::fprintf(stderr, "run %s %s\n", r.run_id.c_str(), message.c_str());
     return core::kExitInterrupted;
   } catch (const std::exception& e) {
     progress.Finish();
-    store.SetStatus(r.run_id, db::RunStatus::kFailed, e.what());
+    if (staging && was_done) {
+      store.SetStatus(r.run_id, db::RunStatus::kDone,
+                      std::string("restart failed: ") + e.what() + "; the stored results are kept");
+    } else if (!keep_done(std::string("failed: ") + e.what())) {
+      store.SetStatus(r.run_id, db::RunStatus::kFailed, e.what());
+    }
     throw;
   }
   progress.Finish();
@@ -330,13 +636,20 @@ int TrainRun(const RunOptions& options) {
 }
 
 double EvaluateRun(const std::string& db_path, const std::string& run_id, int episodes) {
+  if (episodes < 1) {
+    throw core::UsageError(
+        fmt::format("--episodes must be a positive number of episodes, got {}", episodes));
+  }
   db::StoreOptions existing;
-  existing.create_if_missing = false;
+  existing.read_only = true;
   db::Store store = db::Store::Open(db_path, existing);
   const std::optional<db::RunRecord> run = store.GetRun(run_id);
   if (!run) throw core::UsageError("no run '" + run_id + "' in " + db_path);
   if (run->checkpoint_path.empty() || !std::filesystem::exists(run->checkpoint_path)) {
-    throw core::RuntimeError("run " + run_id + " has no checkpoint to evaluate");
+    throw core::RuntimeError("run " + run_id + " has no checkpoint to evaluate" +
+                             (run->checkpoint_path.empty()
+                                  ? std::string()
+                                  : " (expected at " + run->checkpoint_path + ")"));
   }
   const algorithms::AlgoConfig config{run->algo,  run->preset,   run->env,
                                       run->suite, run->settings, 0};
@@ -345,7 +658,8 @@ double EvaluateRun(const std::string& db_path, const std::string& run_id, int ep
   ReadCheckpoint(run->checkpoint_path, run_id, *experiment, wall, cpu);
   const EvalResult eval = experiment->Evaluate(episodes);
   std::printf("%s %s seed %llu after %lld env steps: mean return %.3f ± %.3f over %d episodes\n",
-              run->label.c_str(), run->env.c_str(), static_cast<unsigned long long>(run->seed),
+              core::TerminalSafe(run->label).c_str(), run->env.c_str(),
+              static_cast<unsigned long long>(run->seed),
               static_cast<long long>(experiment->env_steps()), eval.mean_return, eval.std_return,
               eval.episodes);
   return eval.mean_return;

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "core/params.h"
 
@@ -23,10 +24,13 @@ struct RunOptions {
   std::string checkpoint_dir;           // default: <db file>.checkpoints/ beside the database
   std::string label;                    // display label (e.g. "QWR-LSE"); default algo-preset
   std::string sweep;                    // the sweep that planned this run, if any
-  int eval_episodes = 10;
-  double stale_lease_seconds = 120;  // a lease whose heartbeat is older is taken over
-  bool quiet = false;                // no progress output
-  int threads = 1;                   // GEMM threads of this run (nn::SetGemmThreads)
+  int eval_episodes = 10;               // must be positive
+  double stale_lease_seconds = 120;     // a lease whose heartbeat is older is taken over
+  bool quiet = false;                   // no progress output
+  // retrain from scratch even though results are stored: the stored rows stay (and are what
+  // reports show) until the new attempt reaches the stored env steps, then are replaced at once
+  bool restart = false;
+  int threads = 1;                      // GEMM threads of this run (nn::SetGemmThreads)
 };
 
 // What a run resolves to before anything is written.
@@ -36,15 +40,24 @@ struct ResolvedRun {
   int64_t budget_steps = 0;
 };
 
-// UsageError for unknown names, bad --set values or a negative budget.
+// UsageError for unknown names, bad --set values, a budget or evaluation episodes below 1.
 ResolvedRun ResolveRun(const RunOptions& options);
 
-// Trains (or resumes, or extends) the run. Returns the exit code: 0 done, 1 runtime failure or
-// divergence, 75 interrupted by SIGINT/SIGTERM/SIGUSR1 (resumable). Throws UsageError for bad
-// input and core::RuntimeError for unusable databases or checkpoints.
+// Trains (or resumes, or extends) the run. Returns the exit code: 0 done, 3 diverged, 75
+// interrupted by SIGINT/SIGTERM/SIGHUP/SIGUSR1 or stopped because another trainer took the lease
+// over (resumable). Throws UsageError for bad input (also: stored results whose checkpoint is not
+// found, without `restart`), core::BusyError when another live trainer holds the run, and
+// core::RuntimeError for unusable databases or checkpoints. Stored rows are never deleted unless
+// the checkpoint they are redone from was read and verified; an extension of a finished run that
+// does not finish leaves it finished, at its old budget.
 int TrainRun(const RunOptions& options);
 
+// Checks a checkpoint's envelope (magic, format, checksum of the payload) and returns the
+// payload; core::RuntimeError naming `source` otherwise. Exposed for the fuzz target.
+std::string CheckpointPayload(std::string_view bytes, const std::string& source);
+
 // Re-evaluates the latest checkpoint of a stored run; prints and returns the mean return.
+// UsageError when `episodes` is below 1.
 double EvaluateRun(const std::string& db_path, const std::string& run_id, int episodes);
 
 }  // namespace qwr::harness

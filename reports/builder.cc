@@ -64,7 +64,9 @@ struct Table {
   std::set<size_t> csv_only;
 };
 
-std::string CsvField(const std::string& s) {
+// RFC 4180 quoting; a text a spreadsheet would run as a formula gets a leading apostrophe
+std::string CsvField(const std::string& raw) {
+  const std::string s = core::CsvSafe(raw);
   if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
   std::string out = "\"";
   for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
@@ -83,7 +85,13 @@ std::string MdEscape(const std::string& s) {
     if (c == '|' || c == '\\' || c == '*' || c == '_' || c == '`' || c == '<' || c == '[') {
       out += '\\';
     }
-    out += c == '\n' ? ' ' : c;
+    if (c == '\n') {
+      out += ' ';
+    } else if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
+      out += core::TerminalSafe(std::string_view(&c, 1));  // no raw control character
+    } else {
+      out += c;
+    }
   }
   return out;
 }

@@ -32,7 +32,9 @@ struct PlotSpec {
   int height = 380;  // total height in px, caption below included
 };
 
-// `text` with & < > " ' replaced by entities (valid in XML and HTML text and attributes).
+// `text` with & < > " ' replaced by entities (valid in XML and HTML text and attributes), and
+// every control character but tab, LF and CR, and every byte that is not well-formed UTF-8,
+// replaced by U+FFFD: the result is always well-formed XML character data.
 std::string EscapeXml(std::string_view text);
 
 // A compact number for labels: whole numbers below 10^7 in full, else up to 4 significant

@@ -53,7 +53,28 @@ int64_t NeedInt(const toml::table& t, std::string_view key, std::string_view sou
 
 }  // namespace
 
+int64_t CountCells(const Spec& spec) {
+  constexpr int64_t kMax = std::numeric_limits<int64_t>::max();
+  auto times = [](int64_t a, int64_t b) { return (b != 0 && a > kMax / b) ? kMax : a * b; };
+  int64_t total = 0;
+  for (const Entry& e : spec.entries) {
+    int64_t n = 1;
+    for (const GridAxis& axis : e.grid) n = times(n, static_cast<int64_t>(axis.values.size()));
+    n = times(n, static_cast<int64_t>(e.envs.size()));
+    n = times(n, static_cast<int64_t>(e.seeds.size()));
+    total = total > kMax - n ? kMax : total + n;
+  }
+  return total;
+}
+
 Plan MakePlan(const Spec& spec, const Resolver& resolve) {
+  if (const int64_t cells = CountCells(spec); cells > kMaxCells) {
+    throw core::UsageError(fmt::format(
+        "{}: the sweep has {} cells, more than the limit of {}; split it into smaller sweeps",
+        spec.source,
+        cells == std::numeric_limits<int64_t>::max() ? "more than 9.2e18" : std::to_string(cells),
+        kMaxCells));
+  }
   Plan plan;
   plan.name = spec.name;
   std::map<std::string, std::string> seen;  // run id -> first cell's description

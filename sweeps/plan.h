@@ -46,9 +46,16 @@ struct Plan {
   std::vector<Cell> cells;
 };
 
+// The most cells a sweep may have.
+inline constexpr int64_t kMaxCells = 100000;
+
+// The number of cells a spec expands to (saturating at INT64_MAX), counted without expanding.
+int64_t CountCells(const Spec& spec);
+
 // Expands a spec into cells in the order entries × grid points (first grid key slowest) × envs
 // × seeds. Resolver errors are rethrown as core::UsageError prefixed with the entry's position;
-// two cells with the same run id are an error too.
+// two cells with the same run id are an error too, and so is a spec of more than kMaxCells
+// cells (counted before anything is expanded).
 Plan MakePlan(const Spec& spec, const Resolver& resolve);
 
 // The manifest: a TOML file (format "qwr-manifest", version 1) with one [[cell]] per index.

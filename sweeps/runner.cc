@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 #include <pthread.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <sys/prctl.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -19,6 +20,8 @@
 #include <map>
 
 #include "core/error.h"
+#include "core/interrupt.h"
+#include "core/strings.h"
 
 namespace qwr::sweeps {
 namespace {
@@ -26,6 +29,8 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 constexpr int kExitUsageCode = 2;
+constexpr int kExitDivergedCode = 3;
+constexpr int kExitBusyCode = 73;
 constexpr int kExitInterruptedCode = 75;
 constexpr int kExecFailedCode = 127;
 
@@ -118,6 +123,8 @@ class Runner {
     sigset_t old_mask;
     pthread_sigmask(SIG_BLOCK, &wanted, &old_mask);
     start_ = Clock::now();
+    // a stop that reached the process before the runner took the signals over
+    if (core::StopRequested()) OnStopSignal(core::StopSignal() > 0 ? core::StopSignal() : SIGTERM);
     try {
       Loop(wanted);
     } catch (...) {
@@ -147,7 +154,7 @@ class Runner {
       while (!stopping_ && !pending_.empty() && static_cast<int>(running_.size()) < options_.jobs) {
         const size_t i = pending_.front();
         pending_.pop_front();
-        Launch(i);
+        Launch(i);  // may find the cell running elsewhere and not start it
       }
       if (running_.empty() && (pending_.empty() || stopping_)) break;
       if (tty_) StatusLine();
@@ -200,6 +207,23 @@ class Runner {
     if (log < 0) {
       throw core::RuntimeError(
           fmt::format("cannot open log '{}': {}", result.log_path, std::strerror(errno)));
+    }
+    // the lock lives as long as the child's copies of the descriptor: while another sweep's
+    // child runs this cell, its log is locked and the cell is left to it
+    if (::flock(log, LOCK_EX | LOCK_NB) != 0) {
+      const int err = errno;
+      ::close(log);
+      if (err != EWOULDBLOCK) {
+        throw core::RuntimeError(
+            fmt::format("cannot lock log '{}': {}", result.log_path, std::strerror(err)));
+      }
+      result.status = CellStatus::kElsewhere;
+      ++report_.elsewhere;
+      Event(fmt::format(
+          "cell {} ({}, {}, seed {}) is running elsewhere (another sweep holds "
+          "its log {}); left to it",
+          cell.index, core::TerminalSafe(cell.label), cell.env, cell.seed, result.log_path));
+      return;
     }
     std::string command_line;
     for (const std::string& a : argv)
@@ -275,13 +299,23 @@ class Runner {
     CellResult& result = report_.cells[r.cell];
     result.exit_code = code;
     result.seconds = std::chrono::duration<double>(Clock::now() - r.started).count();
-    const std::string name =
-        fmt::format("cell {} ({}, {}, seed {})", cell.index, cell.label, cell.env, cell.seed);
+    const std::string name = fmt::format("cell {} ({}, {}, seed {})", cell.index,
+                                         core::TerminalSafe(cell.label), cell.env, cell.seed);
     if (code == 0) {
       result.status = CellStatus::kDone;
       ++report_.done;
       done_seconds_ += result.seconds;
       Event(fmt::format("{} done in {}", name, FormatDuration(result.seconds)));
+    } else if (code == kExitBusyCode) {
+      result.status = CellStatus::kElsewhere;
+      ++report_.elsewhere;
+      Event(fmt::format("{} is running elsewhere (another trainer holds it); left to it; log: {}",
+                        name, result.log_path));
+    } else if (code == kExitDivergedCode) {
+      result.status = CellStatus::kDiverged;
+      ++report_.diverged;
+      Event(
+          fmt::format("{} diverged (deterministic: not retried); log: {}", name, result.log_path));
     } else if (code == kExitInterruptedCode || (signaled && stopping_)) {
       result.status = CellStatus::kInterrupted;
       ++report_.interrupted;
@@ -352,16 +386,23 @@ class Runner {
   void Summary() {
     const double elapsed = std::chrono::duration<double>(Clock::now() - start_).count();
     std::string text = fmt::format(
-        "sweep finished in {}: {} done, {} skipped (already done), {} failed, {} interrupted, "
-        "{} not started\n",
-        FormatDuration(elapsed), report_.done, report_.skipped, report_.failed, report_.interrupted,
-        report_.not_started);
+        "sweep finished in {}: {} done, {} skipped (already done), {} failed, {} diverged, {} "
+        "interrupted, {} running elsewhere, {} not started\n",
+        FormatDuration(elapsed), report_.done, report_.skipped, report_.failed, report_.diverged,
+        report_.interrupted, report_.elsewhere, report_.not_started);
     for (size_t i = 0; i < cells_.size(); ++i) {
       const CellResult& r = report_.cells[i];
-      if (r.status != CellStatus::kFailed) continue;
-      text += fmt::format("  failed: cell {} ({}, {}, seed {}), exit code {}, log {}\n",
-                          cells_[i].index, cells_[i].label, cells_[i].env, cells_[i].seed,
+      if (r.status != CellStatus::kFailed && r.status != CellStatus::kDiverged &&
+          r.status != CellStatus::kElsewhere) {
+        continue;
+      }
+      text += fmt::format("  {}: cell {} ({}, {}, seed {}), exit code {}, log {}\n",
+                          CellStatusName(r.status), cells_[i].index,
+                          core::TerminalSafe(cells_[i].label), cells_[i].env, cells_[i].seed,
                           r.exit_code, r.log_path);
+    }
+    if (report_.elsewhere > 0) {
+      text += "cells running elsewhere are left to the process that trains them\n";
     }
     if (report_.ExitCode() == kExitInterruptedCode) {
       text += "sweep interrupted: run the same command again to continue\n";
@@ -385,7 +426,28 @@ class Runner {
 
 int RunReport::ExitCode() const {
   if (stopped_by_signal || interrupted > 0 || not_started > 0) return kExitInterruptedCode;
-  return failed > 0 ? 1 : 0;
+  if (failed > 0) return 1;
+  return elsewhere > 0 ? kExitInterruptedCode : 0;
+}
+
+std::string_view CellStatusName(CellStatus status) {
+  switch (status) {
+    case CellStatus::kSkipped:
+      return "skipped";
+    case CellStatus::kDone:
+      return "done";
+    case CellStatus::kFailed:
+      return "failed";
+    case CellStatus::kInterrupted:
+      return "interrupted";
+    case CellStatus::kNotStarted:
+      return "not started";
+    case CellStatus::kElsewhere:
+      return "running elsewhere";
+    case CellStatus::kDiverged:
+      return "diverged";
+  }
+  return "failed";
 }
 
 std::string LogFileName(const Cell& cell) {

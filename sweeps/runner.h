@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <functional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "sweeps/plan.h"
@@ -18,9 +19,11 @@ namespace qwr::sweeps {
 
 // How to run the cells.
 struct RunnerOptions {
-  int jobs = 1;         // children running at the same time
-  int retries = 0;      // extra attempts for a failed cell (exit code other than 0, 2 and 75)
-  std::string log_dir;  // one <index>-<label>-<env>-<seed>.log per cell; created if missing
+  int jobs = 1;     // children running at the same time
+  int retries = 0;  // extra attempts for a failed cell (exit code other than 0, 2, 3, 73, 75)
+  // one <index>-<label>-<env>-<seed>.log per cell; created if missing. The runner holds a lock on
+  // a cell's log while its child runs: a second sweep finds it locked and leaves the cell alone
+  std::string log_dir;
   // the argv of a cell's child (argv[0] is looked up on PATH), e.g. {"qwr", "run", ...}
   std::function<std::vector<std::string>(const Cell&)> command;
   // cells for which this returns true are skipped (already done); empty: run every cell
@@ -37,7 +40,13 @@ enum class CellStatus {
   kFailed,       // failed on every attempt, or a usage error (exit 2, never retried)
   kInterrupted,  // exit code 75 or stopped by a forwarded signal: resumable
   kNotStarted,   // the sweep was interrupted before the cell started
+  kElsewhere,    // another process trains it (exit code 73, or its log is locked by another
+                 // sweep): not a failure, not retried
+  kDiverged,     // exit code 3: the run diverged; deterministic, so never retried
 };
+
+// "skipped", "done", "failed", "interrupted", "not started", "running elsewhere", "diverged".
+std::string_view CellStatusName(CellStatus status);
 
 // The outcome of one cell.
 struct CellResult {
@@ -51,9 +60,11 @@ struct CellResult {
 // The outcome of a sweep.
 struct RunReport {
   std::vector<CellResult> cells;  // by cell position in the vector given to RunCells
-  int done = 0, skipped = 0, failed = 0, interrupted = 0, not_started = 0;
-  bool stopped_by_signal = false;  // SIGINT/SIGTERM reached the runner
-  // 75 when interrupted (by a signal or a child), else 1 when any cell failed, else 0
+  int done = 0, skipped = 0, failed = 0, interrupted = 0, not_started = 0, elsewhere = 0,
+      diverged = 0;
+  bool stopped_by_signal = false;  // SIGINT/SIGTERM/SIGHUP reached the runner
+  // 75 when interrupted (by a signal or a child), else 1 when any cell failed, else 75 when a
+  // cell runs elsewhere (unfinished here), else 0 (done, skipped and diverged cells are final)
   int ExitCode() const;
 };
 

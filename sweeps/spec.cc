@@ -4,6 +4,7 @@
 #include <toml++/toml.h>
 
 #include <algorithm>
+#include <cctype>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -278,6 +279,21 @@ Spec ParseSpec(std::string_view text, std::string_view source) {
     throw core::UsageError(fmt::format("{}:1:1: sweep is missing key 'name'", source));
   }
   spec.name = GetString(ctx, *name, "name", /*allow_empty=*/false);
+  // the name becomes a folder (<db>.logs/<name>): one plain path component, nothing more
+  {
+    const bool plain =
+        spec.name.size() <= 100 && spec.name.front() != '.' && spec.name.front() != '-' &&
+        std::all_of(spec.name.begin(), spec.name.end(), [](char c) {
+          return std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-';
+        });
+    if (!plain) {
+      ctx.Fail(name->source(),
+               fmt::format("sweep name '{}' must be a plain name: letters, digits, '.', '_' and "
+                           "'-', not starting with '.' or '-', at most 100 characters (it names "
+                           "the sweep's log folder)",
+                           core::TerminalSafe(spec.name)));
+    }
+  }
   if (const toml::node* d = root.get("description")) {
     spec.description = GetString(ctx, *d, "description", /*allow_empty=*/true);
   }

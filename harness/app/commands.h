@@ -3,7 +3,10 @@
 #define QWR_HARNESS_APP_COMMANDS_H_
 
 #include <CLI/CLI.hpp>
+#include <cstdint>
 #include <functional>
+#include <string>
+#include <string_view>
 
 namespace qwr::app {
 
@@ -15,6 +18,16 @@ int RunSelected(CLI::App& app);
 
 // Each commands_*.cc adds its subcommands through this: `run` is called when it was selected.
 void AddCommand(CLI::App& app, CLI::App* sub, std::function<int()> run);
+
+// The text of an integer flag as a number in [lo, hi]: UsageError naming the flag otherwise
+// (never wrapped or saturated: "-1" is not a seed, 10^20 is not a budget).
+int64_t ParseIntFlag(std::string_view flag, const std::string& text, int64_t lo, int64_t hi);
+
+// The same for a seed: an integer in [0, 2^63 - 1] (what a database and a manifest hold).
+uint64_t ParseSeedFlag(std::string_view flag, const std::string& text);
+
+// A positive finite number of seconds.
+double ParseSecondsFlag(std::string_view flag, const std::string& text);
 
 // qwr sweep, qwr task (commands_sweep.cc)
 void AddSweepCommands(CLI::App& app);

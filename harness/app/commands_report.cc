@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -29,30 +30,42 @@ struct ReportFlags {
   std::string db = "results.sqlite";
   std::string out = "report";
   std::string sweep;
-  std::vector<int64_t> at_steps;
-  uint64_t bootstrap_seed = 0;
-  int reps = 0;  // 0: the builder's defaults
+  std::vector<std::string> at_steps;
+  std::string bootstrap_seed = "0";
+  std::string reps;  // empty: the builder's defaults
 };
 
 int RunReport(const ReportFlags& flags) {
+  if (flags.db.empty()) throw core::UsageError("--db must name a database file, got ''");
+  if (flags.out.empty()) throw core::UsageError("--out must name a folder, got ''");
+  std::vector<int64_t> at_steps;
+  for (const std::string& s : flags.at_steps) {
+    at_steps.push_back(
+        ParseIntFlag("--at-steps", s, /*lo=*/1, std::numeric_limits<int64_t>::max()));
+  }
+  const uint64_t bootstrap_seed = ParseSeedFlag("--bootstrap-seed", flags.bootstrap_seed);
+  const int reps =
+      flags.reps.empty()
+          ? 0
+          : static_cast<int>(ParseIntFlag("--reps", flags.reps, /*lo=*/100, /*hi=*/10000000));
   if (!std::filesystem::exists(flags.db)) {
     throw core::RuntimeError("no database at '" + flags.db +
                              "' (pass --db, or create one with `qwr run` or `qwr sweep`)");
   }
   db::StoreOptions store_options;
-  store_options.create_if_missing = false;
+  store_options.read_only = true;
   db::Store store = db::Store::Open(flags.db, store_options);
   const std::optional<std::string> sweep =
       flags.sweep.empty() ? std::nullopt : std::optional<std::string>(flags.sweep);
   const reports::ReportData data = reports::LoadReportData(store, sweep);
 
   reports::ReportOptions options;
-  options.bootstrap_seed = flags.bootstrap_seed;
-  options.extra_steps = flags.at_steps;
-  if (flags.reps > 0) {
-    options.aggregate_reps = flags.reps;
-    options.profile_reps = flags.reps;
-    options.comparison_reps = flags.reps;
+  options.bootstrap_seed = bootstrap_seed;
+  options.extra_steps = at_steps;
+  if (reps > 0) {
+    options.aggregate_reps = reps;
+    options.profile_reps = reps;
+    options.comparison_reps = reps;
   }
   const reports::ReportSummary summary = reports::BuildReport(data, options, flags.out);
   const std::string index = summary.files.empty() ? flags.out : summary.files.front();
@@ -83,9 +96,8 @@ void AddReportCommands(CLI::App& app) {
   sub->add_option("--bootstrap-seed", flags->bootstrap_seed, "seed of every bootstrap")
       ->capture_default_str();
   sub->add_option("--reps", flags->reps,
-                  "bootstrap replicates of every statistic (default: 50000 for aggregates, 2000 "
-                  "for the others)")
-      ->check(CLI::PositiveNumber);
+                  "bootstrap replicates of every statistic, at least 100 (default: 50000 for "
+                  "aggregates, 2000 for the others)");
   AddCommand(app, sub, [flags] { return RunReport(*flags); });
 }
 

@@ -62,7 +62,7 @@ std::set<std::string> DoneRunIds(const std::string& db_path, const sweeps::Plan&
   std::set<std::string> done;
   if (!fs::exists(db_path)) return done;
   db::StoreOptions options;
-  options.create_if_missing = false;
+  options.read_only = true;
   db::Store store = db::Store::Open(db_path, options);
   for (const sweeps::Cell& c : plan.cells) {
     const auto run = store.GetRun(c.run_id);
@@ -76,8 +76,8 @@ std::set<std::string> DoneRunIds(const std::string& db_path, const sweeps::Plan&
 struct SweepFlags {
   std::string file;
   std::string db = "results.sqlite";
-  int jobs = 1;
-  int retries = 0;
+  std::string jobs = "1";
+  std::string retries = "0";
   bool dry_run = false;
   std::string log_dir;
   std::string checkpoint_dir;
@@ -87,6 +87,9 @@ struct SweepFlags {
 };
 
 int RunSweep(const SweepFlags& f) {
+  if (f.db.empty()) throw core::UsageError("--db must name a database file, got ''");
+  const int jobs = static_cast<int>(ParseIntFlag("--jobs", f.jobs, /*lo=*/1, /*hi=*/1024));
+  const int retries = static_cast<int>(ParseIntFlag("--retries", f.retries, /*lo=*/0, /*hi=*/100));
   const sweeps::Spec spec = sweeps::ParseSpecFile(f.file);
   std::vector<sweeps::CellFilter> filters;
   for (const std::string& text : f.only) filters.push_back(sweeps::ParseCellFilter(text));
@@ -137,8 +140,8 @@ int RunSweep(const SweepFlags& f) {
   if (!f.checkpoint_dir.empty()) command.checkpoint_dir = Absolute(f.checkpoint_dir);
 
   sweeps::RunnerOptions options;
-  options.jobs = f.jobs;
-  options.retries = f.retries;
+  options.jobs = jobs;
+  options.retries = retries;
   options.log_dir = f.log_dir.empty() ? command.db + ".logs/" + plan.name : f.log_dir;
   options.command = [command](const sweeps::Cell& c) { return sweeps::QwrRunCommand(c, command); };
   options.is_done = [&done](const sweeps::Cell& c) { return done.count(c.run_id) > 0; };

@@ -5,10 +5,13 @@
 #include <exception>
 
 #include "core/error.h"
+#include "core/interrupt.h"
 #include "core/provenance.h"
 #include "harness/app/commands.h"
 
 int main(int argc, char** argv) {
+  // before any work: a SIGINT/SIGTERM/SIGHUP from now on is an interruption (exit 75)
+  qwr::core::InstallStopHandlers();
   CLI::App app{"qwr: a reproducibility benchmark harness for Q-Value Weighted Regression"};
   app.set_version_flag("--version", qwr::core::VersionString());
   app.require_subcommand(1);
@@ -22,6 +25,9 @@ int main(int argc, char** argv) {
   }
   try {
     return qwr::app::RunSelected(app);
+  } catch (const qwr::core::BusyError& e) {
+    std::fprintf(stderr, "qwr: %s\n", e.what());
+    return qwr::core::kExitBusy;
   } catch (const qwr::core::UsageError& e) {
     std::fprintf(stderr, "qwr: error: %s\n", e.what());
     return qwr::core::kExitUsage;

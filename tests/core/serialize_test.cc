@@ -1,9 +1,15 @@
 #include "core/serialize.h"
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <catch2/catch.hpp>
 #include <filesystem>
+#include <fstream>
 
 #include "core/error.h"
+#include "core/process.h"
+#include "core/strings.h"
 
 namespace qwr::core {
 namespace {
@@ -47,6 +53,65 @@ TEST_CASE("WriteFileAtomic replaces a file and leaves no temporary behind") {
   for (auto& e : std::filesystem::directory_iterator(dir)) files += e.is_regular_file();
   CHECK(files == 1);
   CHECK_THROWS_AS(ReadFile((dir / "missing").string()), RuntimeError);
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("Terminal-safe text shows control characters as \\xHH") {
+  CHECK(TerminalSafe("plain text") == "plain text");
+  CHECK(TerminalSafe("a\x1b]0;x\x07"
+                     "b") == "a\\x1b]0;x\\x07b");
+  CHECK(TerminalSafe(std::string("\0\n\x7f", 3)) == "\\x00\\x0a\\x7f");
+  CHECK(TerminalSafe("\xc3\xa9") == "\xc3\xa9");
+}
+
+TEST_CASE("CSV-safe text keeps numbers and defuses formulas") {
+  for (const char* formula :
+       {"=1+1", "+cmd", "-cmd|' /C calc'!A0", "@SUM(A1)", "\tx", "\rx", "-", "+"}) {
+    INFO(formula);
+    CHECK(CsvSafe(formula) == std::string("'") + formula);
+  }
+  for (const char* text : {"-3.5", "+2", "-1e-9", "-inf", "plain", "", "a=b", "0"}) {
+    INFO(text);
+    CHECK(CsvSafe(text) == text);
+  }
+}
+
+TEST_CASE("A zombie or a reaped pid is gone; a live one is not") {
+  CHECK_FALSE(ProcessIsGone(::getpid()));
+  const pid_t child = ::fork();
+  REQUIRE(child >= 0);
+  if (child == 0) ::_exit(0);
+  siginfo_t info{};
+  REQUIRE(::waitid(P_PID, child, &info, WEXITED | WNOWAIT) == 0);
+  CHECK(ProcessIsGone(child));  // a zombie: kill(pid, 0) still succeeds
+  ::waitpid(child, nullptr, 0);
+  CHECK(ProcessIsGone(child));
+}
+
+TEST_CASE("WriteFileAtomic writes under a temporary name that names host and pid") {
+  const std::string dir = (std::filesystem::temp_directory_path() / "qwr_tmpname_test").string();
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string path = dir + "/f.ckpt";
+  CHECK(TempPathFor(path) == path + ".tmp." + HostName() + "." + std::to_string(::getpid()));
+  WriteFileAtomic(path, "x");
+  CHECK(ReadFile(path) == "x");
+  CHECK_FALSE(std::filesystem::exists(TempPathFor(path)));
+  // stale temporaries: this host's dead pid goes, a live pid and another host's stay
+  const pid_t child = ::fork();
+  REQUIRE(child >= 0);
+  if (child == 0) ::_exit(0);
+  ::waitpid(child, nullptr, 0);
+  const std::string dead = path + ".tmp." + HostName() + "." + std::to_string(child);
+  const std::string live = TempPathFor(path);
+  const std::string other = path + ".tmp.elsewhere.example." + std::to_string(child);
+  const std::string not_ours = path + ".tmp." + HostName() + ".12x";
+  for (const std::string& f : {dead, live, other, not_ours}) std::ofstream(f) << "partial";
+  CHECK(RemoveStaleTemps(path) == 1);
+  CHECK_FALSE(std::filesystem::exists(dead));
+  CHECK(std::filesystem::exists(live));
+  CHECK(std::filesystem::exists(other));
+  CHECK(std::filesystem::exists(not_ours));
   std::filesystem::remove_all(dir);
 }
 

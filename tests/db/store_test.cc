@@ -612,4 +612,134 @@ TEST_CASE("A missing file is refused by name when creation is turned off") {
 }
 
 }  // namespace
+// ---- issue 13 ----
+
+TEST_CASE("A lease held by a zombie (killed, not yet reaped) is taken over") {
+  const std::string path = TempDir("zombie") + "/qwr.db";
+  Store store = Store::Open(path);
+  const RunRecord run = store.UpsertRun(MakeRun("Toy", 1));
+  const pid_t child = fork();
+  REQUIRE(child >= 0);
+  if (child == 0) _exit(0);
+  // wait until it has exited, without reaping it: kill(pid, 0) still succeeds on it
+  siginfo_t info{};
+  REQUIRE(waitid(P_PID, child, &info, WEXITED | WNOWAIT) == 0);
+  REQUIRE(kill(child, 0) == 0);
+  REQUIRE(store.AcquireLease(run.run_id, "thishost", child, /*stale_after=*/3600).acquired);
+  const LeaseResult taken = store.AcquireLease(run.run_id, "thishost", getpid(), 3600);
+  CHECK(taken.acquired);
+  CHECK(taken.took_over);
+  waitpid(child, nullptr, 0);
+}
+
+TEST_CASE("A trainer that lost its lease records nothing") {
+  const std::string path = TempDir("leaselost") + "/qwr.db";
+  Store store = Store::Open(path);
+  const RunRecord run = store.UpsertRun(MakeRun("Toy", 1));
+  REQUIRE(store.AcquireLease(run.run_id, "h", 1, 60).acquired);
+  IterationRecord it = MakeIteration(1);
+  it.lease_host = "h";
+  it.lease_pid = 1;
+  store.RecordIteration(run.run_id, it);
+  // pid 2 takes the run over (as after a stale heartbeat)
+  REQUIRE(store.AcquireLease(run.run_id, "h", 2, /*stale_after=*/-1).acquired);
+  const auto counts = store.TableCounts();
+  IterationRecord late = MakeIteration(2);
+  late.lease_host = "h";
+  late.lease_pid = 1;
+  CHECK_THROWS_AS(store.RecordIteration(run.run_id, late), LeaseLost);
+  CHECK_THROWS_AS(store.ReplaceIterations(run.run_id, {late}), LeaseLost);
+  CHECK(store.TableCounts() == counts);
+  CHECK(store.GetRun(run.run_id)->iterations == 1);
+}
+
+TEST_CASE("ReplaceIterations swaps a run's rows for new ones in one transaction") {
+  const std::string path = TempDir("replace") + "/qwr.db";
+  Store store = Store::Open(path);
+  const RunRecord run = store.UpsertRun(MakeRun("Toy", 1));
+  for (int k = 1; k <= 3; ++k) store.RecordIteration(run.run_id, MakeIteration(k));
+  std::vector<IterationRecord> fresh;
+  for (int k = 1; k <= 4; ++k) {
+    IterationRecord it = MakeIteration(k);
+    it.eval->mean_return = -1.0 * k;
+    fresh.push_back(it);
+  }
+  store.ReplaceIterations(run.run_id, fresh);
+  const auto evals = store.Evals(run.run_id);
+  REQUIRE(evals.size() == 4);
+  for (int k = 0; k < 4; ++k) CHECK(evals[k].mean_return == -1.0 * (k + 1));
+  CHECK(store.GetRun(run.run_id)->iterations == 4);
+  CHECK_THROWS_AS(store.ReplaceIterations(run.run_id, {}), core::RuntimeError);
+  CHECK(store.Evals(run.run_id).size() == 4);
+}
+
+TEST_CASE("A merge with a bad shard among good ones changes nothing; a self-merge is refused") {
+  const std::string dir = TempDir("merge_atomic");
+  const std::string main_path = dir + "/main.db";
+  const std::string good = dir + "/good.db", junk = dir + "/junk.db";
+  { Store::Open(good).UpsertRun(MakeRun("A", 1)); }
+  std::ofstream(junk) << "not a database at all, just some text that is long enough\n";
+  Store main = Store::Open(main_path);
+  main.UpsertRun(MakeRun("B", 1));
+  const uint64_t before = ContentHash(main_path);
+  CHECK_THROWS_AS(main.Merge({good, junk}), core::RuntimeError);
+  CHECK(ContentHash(main_path) == before);
+  CHECK(main.TableCounts().at("runs") == 1);
+  CHECK_THROWS_AS(main.Merge({good, main_path}), core::UsageError);
+  CHECK(ContentHash(main_path) == before);
+  // and the good shard alone still merges
+  main.Merge({good});
+  CHECK(main.TableCounts().at("runs") == 2);
+}
+
+TEST_CASE("A read-only store changes nothing and refuses a database without the qwr schema") {
+  const std::string dir = TempDir("readonly");
+  const std::string foreign = dir + "/foreign.db";
+  RawExec(foreign, "CREATE TABLE t (x INTEGER); INSERT INTO t VALUES (1);");
+  const std::string bytes = core::ReadFile(foreign);
+  StoreOptions ro;
+  ro.read_only = true;
+  try {
+    Store::Open(foreign, ro);
+    FAIL("a foreign database was opened");
+  } catch (const core::RuntimeError& e) {
+    CHECK_THAT(std::string(e.what()), Catch::Contains("not a qwr database"));
+    CHECK_THAT(std::string(e.what()), Catch::Contains(foreign));
+  }
+  CHECK(core::ReadFile(foreign) == bytes);
+  CHECK(RawQuery(foreign, "PRAGMA journal_mode") == "delete");
+  CHECK(RawQuery(foreign, "SELECT count(*) FROM sqlite_schema") == "1");
+  CHECK_THROWS_AS(Store::Open(dir + "/missing.db", ro), core::RuntimeError);
+  CHECK_FALSE(fs::exists(dir + "/missing.db"));
+  // a qwr database reads fine, and a write through a read-only store fails
+  const std::string path = dir + "/qwr.db";
+  { Store::Open(path).UpsertRun(MakeRun("A", 1)); }
+  Store store = Store::Open(path, ro);
+  CHECK(store.Runs().size() == 1);
+  CHECK_THROWS_AS(store.UpsertRun(MakeRun("B", 1)), core::RuntimeError);
+  CHECK_THROWS_AS(Store::Open(""), core::UsageError);
+}
+
+TEST_CASE("ExportCsv writes text that looks like a formula with a leading apostrophe") {
+  const std::string dir = TempDir("csv_formula");
+  Store store = Store::Open(dir + "/qwr.db");
+  RunRecord run = MakeRun("Toy", 7);
+  run.label = "=HYPERLINK(\"http://x\")";
+  store.UpsertRun(run);
+  RunRecord other = MakeRun("Toy", 8);
+  other.label = "@SUM(1)";
+  store.UpsertRun(other);
+  IterationRecord it = MakeIteration(1);
+  it.stats = {{"+cmd", -0.5}, {"-2", 1.0}};
+  store.RecordIteration(run.run_id, it);
+  store.ExportCsv(dir + "/csv");
+  const std::string runs_csv = core::ReadFile(dir + "/csv/runs.csv");
+  CHECK_THAT(runs_csv, Catch::Contains(",\"'=HYPERLINK(\"\"http://x\"\")\","));
+  CHECK_THAT(runs_csv, Catch::Contains(",'@SUM(1),"));
+  const std::string stats_csv = core::ReadFile(dir + "/csv/iteration_stats.csv");
+  // a negative number stays a number; a key that is text becomes text
+  CHECK_THAT(stats_csv, Catch::Contains(",'+cmd,-0.5\r\n"));
+  CHECK_THAT(stats_csv, Catch::Contains(",-2,1\r\n"));
+}
+
 }  // namespace qwr::db

@@ -7,8 +7,10 @@
 // iteration_stats (all but the time/ keys), episodes and iterations tables are compared exactly,
 // doubles by their bits.
 #include <fcntl.h>
+#include <pthread.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sqlite3.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -28,6 +30,8 @@
 #include <thread>
 #include <vector>
 
+#include "core/hash.h"
+#include "core/process.h"
 #include "core/provenance.h"
 #include "core/rng.h"
 #include "core/serialize.h"
@@ -188,20 +192,36 @@ std::string CheckpointOf(const std::string& db, const std::string& run_id) {
   return db + ".checkpoints/" + run_id + ".ckpt";
 }
 
-// The experiment state of a checkpoint: everything after the header (magic, format, run id,
-// version, results version, wall seconds, CPU seconds), whose length follows from the strings
-// it holds.
+// The experiment state of a checkpoint: the payload (harness::CheckpointPayload checks its
+// envelope and checksum) after the run id, code and results versions, wall and CPU seconds, the
+// GEMM backend and the staged section (which must be empty: nothing is staged once a run is
+// done).
 std::string CheckpointState(const std::string& path) {
-  const std::string bytes = core::ReadFile(path);
-  core::Reader in(bytes, path);
-  const std::string magic = in.Str();
-  in.U64();
+  const std::string payload = CheckpointPayload(core::ReadFile(path), path);
+  core::Reader in(payload, path);
   const std::string run_id = in.Str();
   const std::string version = in.Str();
-  const size_t header =
-      (8 + magic.size()) + 8 + (8 + run_id.size()) + (8 + version.size()) + 8 + 16;
-  REQUIRE(bytes.size() > header);
-  return bytes.substr(header);
+  in.I64();  // results version
+  in.F64();
+  in.F64();
+  const std::string backend = in.Str();
+  in.Tag("staged");
+  CHECK(in.I64() == 0);
+  CHECK(in.U64() == 0);
+  const size_t header = (8 + run_id.size()) + (8 + version.size()) + 8 + 16 +
+                        (8 + backend.size()) + (8 + 6) + 16;
+  REQUIRE(payload.size() > header);
+  return payload.substr(header);
+}
+
+// A checkpoint file around `payload` (what the harness writes: magic, format, checksum).
+std::string CheckpointFile(const std::string& payload, uint64_t format = 4) {
+  core::Writer out;
+  out.Tag("qwr-checkpoint");
+  out.U64(format);
+  out.U64(core::Hash64(payload));
+  out.Str(payload);
+  return out.bytes();
 }
 
 std::string Bits(double v) { return std::to_string(std::bit_cast<uint64_t>(v)); }
@@ -236,7 +256,8 @@ RunResults ReadResults(const std::string& db, const std::string& run_id) {
   for (const auto& i : store.Iterations(run_id)) {
     r.iterations.push_back(std::to_string(i.iteration) + " " + std::to_string(i.env_steps));
   }
-  r.state = CheckpointState(CheckpointOf(db, run_id));
+  // the checkpoint the run last wrote, wherever that is
+  r.state = CheckpointState(store.GetRun(run_id)->checkpoint_path);
   return r;
 }
 
@@ -519,6 +540,31 @@ TEST_CASE("Bad command-line input exits 2 with a clear message and writes nothin
        {"run", "--db", db, "--algo", "qwr", "--env", "ChainGrid", "--preset", "quick", "--steps=-5",
         "--quiet"},
        "--steps"},
+      // issue 13, item 12: no saturation, no wrap-around
+      {"--steps beyond int64",
+       {"run", "--db", db, "--algo", "qwr", "--env", "ChainGrid", "--preset", "quick", "--steps",
+        "99999999999999999999", "--quiet"},
+       "out of range"},
+      {"negative --seed",
+       with({"--algo", "qwr", "--env", "ChainGrid", "--preset", "quick", "--seed", "-1"}),
+       "--seed"},
+      {"--seed beyond 2^63 - 1",
+       with({"--algo", "qwr", "--env", "ChainGrid", "--seed", "9223372036854775808"}), "--seed"},
+      {"non-integer --seed", with({"--algo", "qwr", "--env", "ChainGrid", "--seed", "1e3"}),
+       "--seed"},
+      {"empty --db",
+       {"run", "--db", "", "--algo", "qwr", "--env", "ChainGrid", "--steps", "500", "--quiet"},
+       "--db"},
+      // issue 13, item 2: evaluations over no episode would be stored as a mean of 0.0
+      {"--eval-episodes 0", with({"--algo", "qwr", "--env", "ChainGrid", "--eval-episodes", "0"}),
+       "--eval-episodes"},
+      {"--eval-episodes -2", with({"--algo", "qwr", "--env", "ChainGrid", "--eval-episodes=-2"}),
+       "--eval-episodes"},
+      {"eval --episodes 0", {"eval", "abc", "--db", db, "--episodes", "0"}, "--episodes"},
+      {"eval --episodes -2", {"eval", "abc", "--db", db, "--episodes=-2"}, "--episodes"},
+      {"report --at-steps -5", {"report", "--db", db, "--at-steps=-5"}, "--at-steps"},
+      {"report --reps 0", {"report", "--db", db, "--reps", "0"}, "--reps"},
+      {"report --db ''", {"report", "--db", ""}, "--db"},
   };
   for (const Case& c : cases) {
     INFO(c.what << ": " << Joined(c.args));
@@ -595,37 +641,30 @@ TEST_CASE("A checkpoint of another run or a truncated checkpoint exits 1 and rec
   SECTION(
       "a checkpoint of another results version, format or GEMM backend is refused, another code "
       "version resumes") {
-    // the same checkpoint with one header field changed
-    const std::string state = CheckpointState(ckpt_a);
-    core::Reader in(bytes_a, ckpt_a);
-    const std::string magic = in.Str();
-    const uint64_t format = in.U64();
+    // the same checkpoint with one field changed (and a valid checksum)
+    const std::string payload = CheckpointPayload(bytes_a, ckpt_a);
+    core::Reader in(payload, ckpt_a);
     const std::string run_id = in.Str();
     const std::string version = in.Str();
     const int64_t results_version = in.I64();
     const double wall = in.F64(), cpu = in.F64();
-    // the state begins with the GEMM backend's name (length-prefixed)
-    core::Reader state_in(state, ckpt_a);
-    const std::string backend = state_in.Str();
-    const std::string after_backend = state.substr(8 + backend.size());
+    const std::string backend = in.Str();
+    const size_t rest_at =
+        (8 + run_id.size()) + (8 + version.size()) + 8 + 16 + (8 + backend.size());
+    const std::string rest = payload.substr(rest_at);
     enum Change { kResultsVersion, kFormat, kCodeVersion, kBackend };
     for (const Change change : {kResultsVersion, kFormat, kBackend, kCodeVersion}) {
       INFO("change " << int(change));
       core::Writer out;
-      out.Tag(magic);
-      out.U64(change == kFormat ? format + 1 : format);
       out.Str(run_id);
       out.Str(change == kCodeVersion ? version + "-other" : version);
       out.I64(change == kResultsVersion ? results_version + 1 : results_version);
       out.F64(wall);
       out.F64(cpu);
-      if (change == kBackend) {
-        out.Str("eigen 0.0 -march=other threads=1");
-        out.Raw(after_backend.data(), after_backend.size());
-      } else {
-        out.Raw(state.data(), state.size());
-      }
-      core::WriteFileAtomic(ckpt_a, out.bytes());
+      out.Str(change == kBackend ? "eigen 0.0 -march=other threads=1" : backend);
+      out.Raw(rest.data(), rest.size());
+      const std::string file = CheckpointFile(out.bytes(), /*format=*/change == kFormat ? 5 : 4);
+      core::WriteFileAtomic(ckpt_a, file);
       const Outcome again = RunQwr(QwrArgs(db, 1000, /*seed=*/1), dir);
       INFO(again.err);
       db::Store store = db::Store::Open(db);
@@ -641,8 +680,37 @@ TEST_CASE("A checkpoint of another run or a truncated checkpoint exits 1 and rec
                            : change == kBackend ? "GEMM backend 'eigen 0.0 -march=other"
                                                 : "results version") != std::string::npos);
       CHECK(store.Evals(id_a).size() == 1);
-      CHECK(Slurp(ckpt_a) == out.bytes());
+      CHECK(Slurp(ckpt_a) == file);
     }
+  }
+  SECTION("a checkpoint of format 3 (before checksums) is still resumed") {
+    const std::string payload = CheckpointPayload(bytes_a, ckpt_a);
+    core::Reader in(payload, ckpt_a);
+    const std::string run_id = in.Str();
+    const std::string version = in.Str();
+    const int64_t results_version = in.I64();
+    const double wall = in.F64(), cpu = in.F64();
+    const std::string backend = in.Str();
+    in.Tag("staged");
+    REQUIRE(in.I64() == 0);
+    REQUIRE(in.U64() == 0);
+    const std::string state = CheckpointState(ckpt_a);
+    // format 3: the header fields and the backend directly, no checksum, no staged section
+    core::Writer out;
+    out.Tag("qwr-checkpoint");
+    out.U64(3);
+    out.Str(run_id);
+    out.Str(version);
+    out.I64(results_version);
+    out.F64(wall);
+    out.F64(cpu);
+    out.Str(backend);
+    out.Raw(state.data(), state.size());
+    core::WriteFileAtomic(ckpt_a, out.bytes());
+    const Outcome again = RunQwr(QwrArgs(db, 1000, /*seed=*/1), dir);
+    INFO(again.err);
+    CHECK(again.exit_code == 0);
+    CHECK(db::Store::Open(db).Evals(id_a).size() == 2);
   }
   SECTION("a truncated checkpoint") {
     const std::string cut = bytes_a.substr(0, bytes_a.size() / 2);
@@ -686,7 +754,7 @@ TEST_CASE("A second trainer of a run in training refuses and names the holder's 
                      [](const db::RunRecord& r) { return r.status == db::RunStatus::kRunning; }));
   const Outcome second = RunQwr(QwrArgs(db, 200000), dir);
   INFO(second.err);
-  CHECK(second.exit_code == 1);
+  CHECK(second.exit_code == 73);
   CHECK(second.err.find("being trained by") != std::string::npos);
   CHECK(second.err.find(core::CollectProvenance().host) != std::string::npos);
   CHECK(second.err.find("pid " + std::to_string(first.pid)) != std::string::npos);
@@ -750,7 +818,7 @@ TEST_CASE("A diverging run stops as diverged naming the iteration and keeps the 
 
   const Outcome o = RunQwr(args, dir);
   INFO(o.err);
-  REQUIRE(o.exit_code == 1);
+  REQUIRE(o.exit_code == 3);
   CHECK(o.signal == 0);
   const size_t at = o.err.find("diverged at iteration ");
   REQUIRE(at != std::string::npos);
@@ -780,7 +848,7 @@ TEST_CASE("A diverging run stops as diverged naming the iteration and keeps the 
   // a rerun resumes from the last good checkpoint and diverges at the same iteration again
   const Outcome again = RunQwr(args, dir);
   INFO(again.err);
-  CHECK(again.exit_code == 1);
+  CHECK(again.exit_code == 3);
   CHECK(again.err.find("diverged at iteration " + std::to_string(iteration)) != std::string::npos);
   CHECK(store.Evals(run_id).size() == static_cast<size_t>(iteration - 1));
 }
@@ -807,6 +875,442 @@ TEST_CASE("qwr eval of a finished run prints the mean return of its last evaluat
   const Outcome missing = RunQwr({"eval", "nosuchrun", "--db", db}, dir);
   CHECK(missing.exit_code == 2);
   CHECK(missing.err.find("nosuchrun") != std::string::npos);
+}
+
+// ---- issue 13: nothing stored is ever lost, nothing false is ever stored ----
+
+namespace {
+
+// When each stored iteration was recorded: a row deleted and written again gets a new time.
+std::vector<double> RecordedTimes(const std::string& db, const std::string& run_id) {
+  db::StoreOptions existing;
+  existing.read_only = true;
+  std::vector<double> out;
+  for (const auto& i : db::Store::Open(db, existing).Iterations(run_id)) out.push_back(i.recorded);
+  return out;
+}
+
+std::vector<std::string> With(std::vector<std::string> args, const std::vector<std::string>& more) {
+  args.insert(args.end(), more.begin(), more.end());
+  return args;
+}
+
+// The replace_at field of a checkpoint's staged section (0: nothing staged).
+int64_t StagedUntil(const std::string& path) {
+  const std::string payload = CheckpointPayload(core::ReadFile(path), path);
+  core::Reader in(payload, path);
+  in.Str();
+  in.Str();
+  in.I64();
+  in.F64();
+  in.F64();
+  in.Tag("staged");
+  return in.I64();
+}
+
+// Polls until `done()` holds or the child exits; false if it exited first.
+template <typename Pred>
+bool WaitFor(const Child& child, Pred done) {
+  const auto deadline = Clock::now() + std::chrono::duration<double>(kChildTimeoutSeconds);
+  while (Clock::now() < deadline) {
+    if (done()) return true;
+    siginfo_t info{};
+    if (waitid(P_PID, child.pid, &info, WEXITED | WNOHANG | WNOWAIT) == 0 && info.si_pid != 0) {
+      return done();
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  return false;
+}
+
+// True if nobody holds the database's write lock (a stopped process must not hold it, or the
+// others would wait for it).
+bool WriteLockFree(const std::string& db) {
+  sqlite3* raw = nullptr;
+  if (sqlite3_open(db.c_str(), &raw) != SQLITE_OK) {
+    sqlite3_close(raw);
+    return false;
+  }
+  sqlite3_busy_timeout(raw, 200);
+  const bool free = sqlite3_exec(raw, "BEGIN IMMEDIATE", nullptr, nullptr, nullptr) == SQLITE_OK;
+  if (free) sqlite3_exec(raw, "ROLLBACK", nullptr, nullptr, nullptr);
+  sqlite3_close(raw);
+  return free;
+}
+
+// SIGSTOPs `pid` at a moment it holds no write lock on `db`.
+void StopOutsideWrites(pid_t pid, const std::string& db) {
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    REQUIRE(kill(pid, SIGSTOP) == 0);
+    siginfo_t info{};
+    REQUIRE(waitid(P_PID, pid, &info, WSTOPPED | WNOWAIT) == 0);
+    if (WriteLockFree(db)) return;
+    REQUIRE(kill(pid, SIGCONT) == 0);
+    std::this_thread::sleep_for(std::chrono::milliseconds(7));
+  }
+  FAIL("pid " << pid << " always held the write lock of " << db);
+}
+
+}  // namespace
+
+TEST_CASE("Extending a run whose checkpoint is in another folder resumes it and deletes no row",
+          "[harness][cli][resume][issue13]") {
+  TempDir dir;
+  const std::string direct_db = dir / "direct.sqlite", db = dir / "x.sqlite";
+  const std::string run_id = QwrRunId();
+  REQUIRE(RunQwr(QwrArgs(direct_db, 2000), dir).exit_code == 0);
+  const RunResults want = ReadResults(direct_db, run_id);
+
+  REQUIRE(RunQwr(QwrArgs(db, 1000), dir).exit_code == 0);
+  const std::vector<double> recorded = RecordedTimes(db, run_id);
+  REQUIRE(recorded.size() == 2);
+  // the runs table says where the checkpoint is; --checkpoint-dir only says where to write
+  const Outcome extended =
+      RunQwr(With(QwrArgs(db, 2000), {"--checkpoint-dir", dir / "other"}), dir);
+  INFO(extended.err);
+  REQUIRE(extended.exit_code == 0);
+  const std::vector<double> after = RecordedTimes(db, run_id);
+  REQUIRE(after.size() == 4);
+  CHECK(after[0] == recorded[0]);
+  CHECK(after[1] == recorded[1]);
+  CHECK(ReadRun(db, run_id)->checkpoint_path == dir / ("other/" + run_id + ".ckpt"));
+  RequireSame(ReadResults(db, run_id), want);
+}
+
+TEST_CASE("Extending on a merged database resumes from the shard's checkpoint",
+          "[harness][cli][resume][issue13]") {
+  TempDir dir;
+  const std::string shard = dir / "shard.sqlite", merged = dir / "merged.sqlite";
+  const std::string run_id = QwrRunId();
+  REQUIRE(RunQwr(With(QwrArgs(shard, 1000), {"--checkpoint-dir", dir / "task-checkpoints"}), dir)
+              .exit_code == 0);
+  const Outcome merge = RunQwr({"db", "merge", shard, "--into", merged}, dir);
+  INFO(merge.err);
+  REQUIRE(merge.exit_code == 0);
+  const std::vector<double> recorded = RecordedTimes(merged, run_id);
+  REQUIRE(recorded.size() == 2);
+  const Outcome extended = RunQwr(QwrArgs(merged, 2000), dir);
+  INFO(extended.err);
+  REQUIRE(extended.exit_code == 0);
+  const std::vector<double> after = RecordedTimes(merged, run_id);
+  REQUIRE(after.size() == 4);
+  CHECK(after[0] == recorded[0]);
+  CHECK(after[1] == recorded[1]);
+}
+
+TEST_CASE(
+    "Stored results without their checkpoint are refused; --restart replaces them only "
+    "once it has caught up",
+    "[harness][cli][resume][issue13]") {
+  TempDir dir;
+  const std::string direct_db = dir / "direct.sqlite", db = dir / "x.sqlite";
+  const std::string run_id = QwrRunId();
+  REQUIRE(RunQwr(QwrArgs(direct_db, 4000), dir).exit_code == 0);
+  const RunResults want = ReadResults(direct_db, run_id);
+
+  REQUIRE(RunQwr(QwrArgs(db, 2000), dir).exit_code == 0);
+  const std::vector<double> recorded = RecordedTimes(db, run_id);
+  const RunResults stored = ReadResults(db, run_id);
+  REQUIRE(recorded.size() == 4);
+  fs::remove_all(db + ".checkpoints");
+
+  // refused: exit 2, naming where the checkpoint was expected and how to go on; nothing changes
+  const Outcome refused = RunQwr(QwrArgs(db, 4000), dir);
+  INFO(refused.err);
+  CHECK(refused.exit_code == 2);
+  CHECK(refused.err.find(CheckpointOf(db, run_id)) != std::string::npos);
+  CHECK(refused.err.find("--restart") != std::string::npos);
+  CHECK(refused.err.find("--checkpoint-dir") != std::string::npos);
+  CHECK(RecordedTimes(db, run_id) == recorded);
+  auto run = ReadRun(db, run_id);
+  REQUIRE(run);
+  CHECK(run->status == db::RunStatus::kDone);
+  CHECK(run->budget_steps == 2000);
+  CHECK(run->lease_host.empty());
+
+  // --restart, stopped after its first iteration: the stored rows are untouched and the run is
+  // still done (what reports show)
+  const Child restart = Spawn(With(QwrArgs(db, 4000), {"--restart"}), dir, "restart");
+  REQUIRE(WaitFor(restart, [&] { return fs::exists(CheckpointOf(db, run_id)); }));
+  REQUIRE(kill(restart.pid, SIGTERM) == 0);
+  const Outcome stopped = Wait(restart);
+  INFO(stopped.err);
+  REQUIRE(stopped.exit_code == kExitInterrupted);
+  if (StagedUntil(CheckpointOf(db, run_id)) > 0) {
+    CHECK(RecordedTimes(db, run_id) == recorded);
+    run = ReadRun(db, run_id);
+    CHECK(run->status == db::RunStatus::kDone);
+    CHECK(run->iterations == 4);
+    db::StoreOptions existing;
+    existing.read_only = true;
+    CHECK(db::Store::Open(db, existing).Evals(run_id).size() == 4);
+  } else {
+    WARN("the restart had caught up before SIGTERM arrived; its staged phase went unchecked");
+  }
+  // the next run continues the restart (its checkpoint says so) and ends as the direct run
+  const Outcome resumed = RunQwr(QwrArgs(db, 4000), dir);
+  INFO(resumed.err);
+  REQUIRE(resumed.exit_code == 0);
+  const std::vector<double> replaced = RecordedTimes(db, run_id);
+  REQUIRE(replaced.size() == 8);
+  CHECK(replaced[0] != recorded[0]);
+  RequireSame(ReadResults(db, run_id), want);
+  CHECK(ReadRun(db, run_id)->status == db::RunStatus::kDone);
+}
+
+TEST_CASE(
+    "A checkpoint with one flipped bit is refused, and the failed extension keeps the run "
+    "done",
+    "[harness][cli][errors][issue13]") {
+  TempDir dir;
+  const std::string db = dir / "flip.sqlite";
+  const std::string run_id = QwrRunId();
+  REQUIRE(RunQwr(QwrArgs(db, 1000), dir).exit_code == 0);
+  const std::string ckpt = CheckpointOf(db, run_id);
+  std::string bytes = Slurp(ckpt);
+  // a bit deep inside the experiment state (the replay buffer, networks): no format check
+  // could notice it
+  bytes[bytes.size() * 2 / 3] ^= 0x10;
+  core::WriteFileAtomic(ckpt, bytes);
+  const Outcome extended = RunQwr(QwrArgs(db, 2000), dir);
+  INFO(extended.err);
+  CHECK(extended.exit_code == 1);
+  CHECK(extended.err.find("checksum") != std::string::npos);
+  CHECK(extended.err.find(ckpt) != std::string::npos);
+  const auto run = ReadRun(db, run_id);
+  REQUIRE(run);
+  CHECK(run->status == db::RunStatus::kDone);
+  CHECK(run->budget_steps == 1000);
+  CHECK(run->iterations == 2);
+  CHECK(Slurp(ckpt) == bytes);
+  // and the report still has it
+  const Outcome ls = RunQwr({"db", "ls", "--db", db}, dir);
+  CHECK(ls.out.find("done") != std::string::npos);
+}
+
+TEST_CASE("An extension that fails while training leaves the run done with its good iterations",
+          "[harness][cli][errors][issue13]") {
+  TempDir dir;
+  const std::string db = dir / "fail.sqlite";
+  const std::string run_id = QwrRunId();
+  REQUIRE(RunQwr(QwrArgs(db, 1000), dir).exit_code == 0);
+  // the new checkpoint cannot be written: a folder holds its name
+  fs::create_directories(dir / ("other/" + run_id + ".ckpt"));
+  const Outcome extended =
+      RunQwr(With(QwrArgs(db, 2000), {"--checkpoint-dir", dir / "other"}), dir);
+  INFO(extended.err);
+  CHECK(extended.exit_code == 1);
+  const auto run = ReadRun(db, run_id);
+  REQUIRE(run);
+  CHECK(run->status == db::RunStatus::kDone);
+  CHECK(run->budget_steps == 1000);
+  CHECK(run->message.find("extension to 2000") != std::string::npos);
+  CHECK(run->iterations >= 2);
+  CHECK(run->lease_host.empty());
+}
+
+TEST_CASE("SIGHUP is an interruption: exit 75, status interrupted, lease released",
+          "[harness][cli][signals][issue13]") {
+  TempDir dir;
+  const std::string db = dir / "hup.sqlite";
+  const std::string run_id = QwrRunId();
+  const Child child = Spawn(QwrArgs(db, 200000), dir, "hup");
+  REQUIRE(WaitForRun(child, db, run_id, [](const db::RunRecord& r) { return r.iterations >= 1; }));
+  REQUIRE(kill(child.pid, SIGHUP) == 0);
+  const Outcome o = Wait(child);
+  INFO(o.err);
+  CHECK(o.signal == 0);
+  CHECK(o.exit_code == kExitInterrupted);
+  const auto run = ReadRun(db, run_id);
+  REQUIRE(run);
+  CHECK(run->status == db::RunStatus::kInterrupted);
+  CHECK(run->lease_host.empty());
+}
+
+TEST_CASE("A stop signal that arrives before any work is an interruption, not a kill",
+          "[harness][cli][signals][issue13]") {
+  TempDir dir;
+  const std::string db = dir / "early.sqlite";
+  // started with SIGTERM blocked and pending: as if it came before the handlers were installed
+  std::vector<std::string> store = {QWR_BINARY};
+  for (const auto& a : QwrArgs(db, 200000)) store.push_back(a);
+  std::vector<char*> argv;
+  for (auto& a : store) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  sigset_t term, old;
+  sigemptyset(&term);
+  sigaddset(&term, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &term, &old);
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  posix_spawnattr_setsigmask(&attr, &term);
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGMASK);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  Child child{-1, dir / "early.out", dir / "early.err"};
+  posix_spawn_file_actions_addopen(&actions, 1, child.out_path.c_str(),
+                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&actions, 2, child.err_path.c_str(),
+                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  const int rc = posix_spawn(&child.pid, QWR_BINARY, &actions, &attr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  posix_spawnattr_destroy(&attr);
+  pthread_sigmask(SIG_SETMASK, &old, nullptr);
+  REQUIRE(rc == 0);
+  REQUIRE(kill(child.pid, SIGTERM) == 0);
+  const Outcome o = Wait(child);
+  INFO(o.err);
+  CHECK(o.signal == 0);
+  CHECK(o.exit_code == kExitInterrupted);
+  CHECK(o.err.find("interrupted") != std::string::npos);
+}
+
+TEST_CASE("A trainer whose lease was taken over while it was stopped exits 75 and writes nothing",
+          "[harness][cli][lease][issue13]") {
+  TempDir dir;
+  const std::string db = dir / "takeover.sqlite";
+  const std::string run_id = QwrRunId();
+  const auto args = With(QwrArgs(db, 200000), {"--stale-lease-seconds", "1"});
+  const Child first = Spawn(args, dir, "first");
+  REQUIRE(WaitForRun(first, db, run_id, [](const db::RunRecord& r) { return r.iterations >= 1; }));
+  StopOutsideWrites(first.pid, db);
+  // past the stale time, a second trainer takes the run over; it is stopped too once it holds
+  // the lease, so that every later change of the database could only come from the first
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  const Child second = Spawn(args, dir, "second");
+  REQUIRE(WaitForRun(second, db, run_id, [&](const db::RunRecord& r) {
+    return r.lease_pid == second.pid && r.status == db::RunStatus::kRunning;
+  }));
+  StopOutsideWrites(second.pid, db);
+  const auto before = ReadRun(db, run_id);
+  REQUIRE(before);
+  db::StoreOptions existing;
+  existing.read_only = true;
+  const auto counts = db::Store::Open(db, existing).TableCounts();
+
+  REQUIRE(kill(first.pid, SIGCONT) == 0);
+  const Outcome o = Wait(first);
+  INFO(o.err);
+  CHECK(o.exit_code == kExitInterrupted);
+  CHECK(o.err.find("took its lease over") != std::string::npos);
+  const auto after = ReadRun(db, run_id);
+  REQUIRE(after);
+  CHECK(db::Store::Open(db, existing).TableCounts() == counts);
+  CHECK(after->iterations == before->iterations);
+  CHECK(after->status == db::RunStatus::kRunning);
+  CHECK(after->lease_pid == second.pid);
+
+  REQUIRE(kill(second.pid, SIGCONT) == 0);
+  REQUIRE(kill(second.pid, SIGINT) == 0);
+  const Outcome o2 = Wait(second);
+  INFO(o2.err);
+  CHECK(o2.exit_code == kExitInterrupted);
+  CHECK(ReadRun(db, run_id)->status == db::RunStatus::kInterrupted);
+}
+
+TEST_CASE("Temporary checkpoint files of this host's dead writers are removed on resume",
+          "[harness][cli][resume][issue13]") {
+  TempDir dir;
+  const std::string db = dir / "tmp.sqlite";
+  const std::string run_id = QwrRunId();
+  REQUIRE(RunQwr(QwrArgs(db, 500), dir).exit_code == 0);
+  const std::string ckpt = CheckpointOf(db, run_id);
+  // a dead pid: a child that has been reaped
+  const pid_t dead = fork();
+  if (dead == 0) _exit(0);
+  waitpid(dead, nullptr, 0);
+  const std::string host = core::HostName();
+  const std::string stale = ckpt + ".tmp." + host + "." + std::to_string(dead);
+  const std::string live = ckpt + ".tmp." + host + "." + std::to_string(getpid());
+  const std::string other_host = ckpt + ".tmp.some-other-host." + std::to_string(dead);
+  for (const std::string& f : {stale, live, other_host}) core::WriteFileAtomic(f, "partial");
+  const Outcome o = RunQwr(QwrArgs(db, 1000), dir);
+  INFO(o.err);
+  REQUIRE(o.exit_code == 0);
+  CHECK_FALSE(fs::exists(stale));
+  CHECK(fs::exists(live));
+  CHECK(fs::exists(other_host));
+  // and what this build writes is named after host and pid
+  CHECK(core::TempPathFor(ckpt) == ckpt + ".tmp." + host + "." + std::to_string(getpid()));
+}
+
+TEST_CASE("qwr db accepts --db before or after its subcommand, and read-only commands never write",
+          "[harness][cli][db][issue13]") {
+  TempDir dir;
+  const std::string db = dir / "ro.sqlite";
+  const std::string run_id = QwrRunId();
+  REQUIRE(RunQwr(QwrArgs(db, 500), dir).exit_code == 0);
+  const Outcome before = RunQwr({"db", "--db", db, "ls"}, dir);
+  const Outcome after = RunQwr({"db", "ls", "--db", db}, dir);
+  INFO(after.err);
+  CHECK(before.exit_code == 0);
+  CHECK(after.exit_code == 0);
+  CHECK(after.out == before.out);
+  CHECK(after.out.find(run_id) != std::string::npos);
+  CHECK(RunQwr({"db", "show", run_id, "--db", db}, dir).exit_code == 0);
+
+  // a foreign SQLite file: refused by every read-only command, left byte for byte as it was
+  const std::string foreign = dir / "foreign.sqlite";
+  {
+    sqlite3* raw = nullptr;
+    REQUIRE(sqlite3_open(foreign.c_str(), &raw) == SQLITE_OK);
+    REQUIRE(sqlite3_exec(raw, "CREATE TABLE notes (t TEXT); INSERT INTO notes VALUES ('x');",
+                         nullptr, nullptr, nullptr) == SQLITE_OK);
+    sqlite3_close(raw);
+  }
+  const std::string bytes = Slurp(foreign);
+  const std::vector<std::vector<std::string>> commands = {
+      {"db", "ls", "--db", foreign},
+      {"db", "show", "abc", "--db", foreign},
+      {"db", "export", "--csv", dir / "csv", "--db", foreign},
+      {"report", "--db", foreign, "--out", dir / "report"},
+      {"eval", "abc", "--db", foreign}};
+  for (const auto& c : commands) {
+    INFO(Joined(c));
+    const Outcome o = RunQwr(c, dir);
+    INFO(o.err);
+    CHECK(o.exit_code == 1);
+    CHECK(o.err.find("not a qwr database") != std::string::npos);
+    CHECK(Slurp(foreign) == bytes);
+    CHECK_FALSE(fs::exists(foreign + "-wal"));
+  }
+
+  // a self-merge is refused before anything is opened
+  const Outcome self = RunQwr({"db", "merge", db, "--into", db}, dir);
+  INFO(self.err);
+  CHECK(self.exit_code == 2);
+  CHECK(self.err.find("into itself") != std::string::npos);
+}
+
+TEST_CASE("Labels with control characters reach neither the terminal nor the SVG raw",
+          "[harness][cli][escaping][issue13]") {
+  TempDir dir;
+  const std::string db = dir / "esc.sqlite";
+  const std::string label = "=cmd|evil\x1b]0;pwned\x07";
+  REQUIRE(RunQwr(With(QwrArgs(db, 500), {"--label", label}), dir).exit_code == 0);
+  const Outcome ls = RunQwr({"db", "ls", "--db", db}, dir);
+  REQUIRE(ls.exit_code == 0);
+  CHECK(ls.out.find('\x1b') == std::string::npos);
+  CHECK(ls.out.find('\x07') == std::string::npos);
+  CHECK(ls.out.find("=cmd|evil\\x1b]0;pwned\\x07") != std::string::npos);
+  const Outcome report =
+      RunQwr({"report", "--db", db, "--out", dir / "report", "--reps", "100"}, dir);
+  INFO(report.err);
+  REQUIRE(report.exit_code == 0);
+  for (const auto& entry : fs::recursive_directory_iterator(dir / "report")) {
+    const std::string text = Slurp(entry.path().string());
+    INFO(entry.path());
+    // CSV files hold the label as it is (data), but never as a formula
+    if (entry.path().extension() != ".csv") CHECK(text.find('\x1b') == std::string::npos);
+    if (entry.path().extension() == ".csv") {
+      // the label is text in a spreadsheet, not a formula
+      CHECK(text.find(",=") == std::string::npos);
+      CHECK(text.find("\n=") == std::string::npos);
+      CHECK(text.find(",\"=") == std::string::npos);
+    }
+  }
+  const Outcome csv = RunQwr({"db", "export", "--csv", dir / "csv", "--db", db}, dir);
+  REQUIRE(csv.exit_code == 0);
 }
 
 }  // namespace qwr::harness

@@ -102,6 +102,23 @@ TEST_CASE("XML escaping replaces every markup character") {
   CHECK(EscapeXml("plain") == "plain");
 }
 
+TEST_CASE("XML escaping replaces control characters and broken UTF-8 by U+FFFD") {
+  const std::string bad = "\xef\xbf\xbd";
+  // ESC, BEL and NUL are not allowed in XML 1.0, not even as &#27;
+  CHECK(EscapeXml(std::string("a\x1b[31mb\x07"
+                              "c\0d",
+                              11)) == "a" + bad + "[31mb" + bad + "c" + bad + "d");
+  // tab, LF and CR are allowed
+  CHECK(EscapeXml("a\tb\nc\rd") == "a\tb\nc\rd");
+  // well-formed UTF-8 stays; a lone continuation byte, an overlong form and a surrogate do not
+  CHECK(EscapeXml("\xc3\xa9\xe2\x82\xac\xf0\x9f\x98\x80") ==
+        "\xc3\xa9\xe2\x82\xac\xf0\x9f\x98\x80");
+  CHECK(EscapeXml("\x80") == bad);
+  CHECK(EscapeXml("\xc0\xaf") == bad + bad);
+  CHECK(EscapeXml("\xed\xa0\x80") == bad + bad + bad);
+  CHECK(EscapeXml("\xe2\x82") == bad + bad);
+}
+
 TEST_CASE("Plot labels print whole numbers in full and round ticks") {
   CHECK(FormatNumber(20000.0) == "20000");
   CHECK(FormatNumber(1673.3333) == "1673");

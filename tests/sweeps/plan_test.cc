@@ -185,5 +185,47 @@ TEST_CASE("The dry-run table lists every cell and marks the done ones") {
   CHECK(lines.back() == "sweep 'g': 28 cells, 3 done, 25 to run");
 }
 
+TEST_CASE("A sweep of more than 100,000 cells is refused with its count before any expansion") {
+  // 4 envs x 100,000 seeds x three 100-value grids: 4e11 cells, which used to be expanded
+  std::string text =
+      "name = \"huge\"\n"
+      "envs = [\"A\", \"B\", \"C\", \"D\"]\n"
+      "seeds = 100000\n"
+      "budget = 100\n"
+      "[[entry]]\n"
+      "label = \"G\"\n"
+      "algo = \"qwr\"\n"
+      "[entry.grid]\n";
+  for (const char* key : {"a", "b", "c"}) {
+    text += std::string(key) + " = [";
+    for (int v = 0; v < 100; ++v) text += (v ? ", " : "") + std::to_string(v);
+    text += "]\n";
+  }
+  const Spec spec = ParseSpec(text, "huge.toml");
+  CHECK(CountCells(spec) == 400000000000LL);
+  int resolved = 0;
+  const Resolver counting = [&](const std::string& algo, const std::string& preset,
+                                const core::Overrides& o, const std::string& env, uint64_t seed) {
+    ++resolved;
+    return FakeResolve(algo, preset, o, env, seed);
+  };
+  try {
+    MakePlan(spec, counting);
+    FAIL("the sweep was expanded");
+  } catch (const core::UsageError& e) {
+    CHECK_THAT(std::string(e.what()), Catch::Contains("400000000000 cells"));
+    CHECK_THAT(std::string(e.what()), Catch::Contains("100000"));
+    CHECK_THAT(std::string(e.what()), Catch::Contains("huge.toml"));
+  }
+  CHECK(resolved == 0);
+  // exactly at the limit is fine to count (and 100,001 is not)
+  const Spec at_limit = ParseSpec(
+      "name = \"n\"\nenvs = [\"A\"]\nseeds = 100000\nbudget = 1\n[[entry]]\nlabel = \"L\"\n"
+      "algo = \"qwr\"\n[[entry]]\nlabel = \"M\"\nalgo = \"awr\"\nseeds = [0]\n",
+      "n.toml");
+  CHECK(CountCells(at_limit) == 100001);
+  CHECK_THROWS_AS(MakePlan(at_limit, counting), core::UsageError);
+}
+
 }  // namespace
 }  // namespace qwr::sweeps

@@ -1,7 +1,9 @@
 #include "sweeps/runner.h"
 
+#include <fcntl.h>
 #include <fmt/format.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -113,7 +115,7 @@ TEST_CASE("A failing cell is retried up to the limit and reported while the othe
   const std::string script =
       "echo try >> \"$2/tries.$1\"; "
       "if [ \"$1\" = 1 ]; then exit 1; fi; "
-      "if [ \"$1\" = 2 ] && [ $(wc -l < \"$2/tries.$1\") -lt 2 ]; then exit 3; fi; "
+      "if [ \"$1\" = 2 ] && [ $(wc -l < \"$2/tries.$1\") -lt 2 ]; then exit 4; fi; "
       "touch \"$2/done.$1\"";
   RunnerOptions options = ShellOptions(dir, script, /*jobs=*/2);
   options.retries = 2;
@@ -346,6 +348,42 @@ TEST_CASE("A cell becomes a qwr run command line with its overrides as --set fla
   const auto no_preset = QwrRunCommand(c, {"/bin/qwr", "r.sqlite", "quick", ""});
   CHECK(std::find(no_preset.begin(), no_preset.end(), "--preset") == no_preset.end());
   CHECK(no_preset.back() == "quick");
+}
+
+TEST_CASE("A cell running elsewhere (exit 73) or diverged (exit 3) is neither failed nor retried") {
+  TempDir dir("elsewhere");
+  RunnerOptions options = ShellOptions(
+      dir, "echo try >> \"$2/tries$1\"; if [ $1 = 0 ]; then exit 73; fi; exit 3", /*jobs=*/1);
+  options.retries = 3;
+  const RunReport report = RunCells(MakeCells(2), options);
+  CHECK(Lines(Slurp(dir / "tries0")).size() == 1);
+  CHECK(Lines(Slurp(dir / "tries1")).size() == 1);
+  CHECK(report.cells[0].status == CellStatus::kElsewhere);
+  CHECK(report.cells[1].status == CellStatus::kDiverged);
+  CHECK(report.failed == 0);
+  CHECK(report.elsewhere == 1);
+  CHECK(report.diverged == 1);
+  // the sweep is not complete here (a cell trains elsewhere), but nothing failed
+  CHECK(report.ExitCode() == 75);
+  CHECK(CellStatusName(CellStatus::kElsewhere) == "running elsewhere");
+}
+
+TEST_CASE("A cell whose log another sweep holds locked is left to that sweep, log untouched") {
+  TempDir dir("locked");
+  RunnerOptions options = ShellOptions(dir, "echo ran >> \"$2/ran$1\"", /*jobs=*/2);
+  const std::vector<Cell> cells = MakeCells(2);
+  fs::create_directories(options.log_dir);
+  const std::string log = (fs::path(options.log_dir) / LogFileName(cells[0])).string();
+  const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+  REQUIRE(fd >= 0);
+  REQUIRE(::flock(fd, LOCK_EX | LOCK_NB) == 0);
+  const RunReport report = RunCells(cells, options);
+  ::close(fd);
+  CHECK(report.cells[0].status == CellStatus::kElsewhere);
+  CHECK(report.cells[1].status == CellStatus::kDone);
+  CHECK_FALSE(Exists(dir / "ran0"));
+  CHECK(Exists(dir / "ran1"));
+  CHECK(Slurp(log).empty());
 }
 
 }  // namespace

@@ -165,5 +165,33 @@ TEST_CASE("The shipped sweep files parse") {
   }
 }
 
+TEST_CASE("A sweep name that is not one plain path component is refused at its position") {
+  const std::vector<std::string> bad = {"../../../tmp/x", "a/b",         "..",
+                                        ".hidden",        "-x",          "x y",
+                                        "tab\there",      "esc\x1b[31m", std::string(101, 'a')};
+  for (const std::string& name : bad) {
+    INFO(name);
+    std::string text = kHead;
+    text.replace(text.find("\"s\""), 3, "\"" + name + "\"");
+    // TOML basic strings need escapes for control characters
+    if (name.find('\t') != std::string::npos || name.find('\x1b') != std::string::npos) {
+      text = "name = \"" +
+             std::string(name.find('\t') != std::string::npos ? "tab\\there" : "esc\\u001b[31m") +
+             "\"\n" + std::string(kHead).substr(std::string(kHead).find('\n') + 1);
+    }
+    text += "[[entry]]\nlabel = \"L\"\nalgo = \"qwr\"\n";
+    const std::string error = ErrorOf(text);
+    CHECK_THAT(error, Catch::Contains("t.toml:1:"));
+    CHECK_THAT(error, Catch::Contains("plain name"));
+    CHECK(error.find('\x1b') == std::string::npos);
+  }
+  for (const std::string name : {"quick", "paper-mujoco", "v1.2_b"}) {  // NOLINT
+    std::string text = kHead;
+    text.replace(text.find("\"s\""), 3, "\"" + name + "\"");
+    text += "[[entry]]\nlabel = \"L\"\nalgo = \"qwr\"\n";
+    CHECK(ErrorOf(text).empty());
+  }
+}
+
 }  // namespace
 }  // namespace qwr::sweeps

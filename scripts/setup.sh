@@ -8,7 +8,7 @@
 set -euo pipefail
 
 packages=(
-  build-essential cmake pkg-config git clang-format procps hostname
+  build-essential cmake pkg-config git clang clang-format procps hostname ccache
   libeigen3-dev libmujoco-dev libqhull-dev libsqlite3-dev sqlite3 libfmt-dev catch2
   libbenchmark-dev libcli11-dev libtomlplusplus-dev python3 python3-numpy libxsmm-dev
 )

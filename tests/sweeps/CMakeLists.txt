@@ -14,3 +14,11 @@ add_test(NAME "sweeps: a job array on a real single-node Slurm cluster merges ev
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_integration.sh $<TARGET_FILE:qwr>)
 set_tests_properties("sweeps: a job array on a real single-node Slurm cluster merges every cell"
                      PROPERTIES TIMEOUT 300 LABELS slurm RUN_SERIAL TRUE)
+
+# issue 13: a sweep SIGKILLed at random moments, then rerun, has every table equal to an
+# uninterrupted sweep's (time, host, pid and provenance columns excepted)
+add_test(NAME "sweeps: a sweep killed at random moments ends with the tables of an uninterrupted one"
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/killed_sweep_tables.sh $<TARGET_FILE:qwr>)
+set_tests_properties(
+  "sweeps: a sweep killed at random moments ends with the tables of an uninterrupted one"
+  PROPERTIES TIMEOUT 240 LABELS sweeps)

@@ -15,7 +15,6 @@
 #include "algorithms/registry.h"
 #include "core/error.h"
 #include "core/serialize.h"
-#include "envs/registry.h"
 #include "harness/experiment.h"
 #include "harness/run.h"
 
@@ -24,12 +23,7 @@ namespace {
 std::unique_ptr<qwr::harness::Experiment> Fresh() {
   const qwr::algorithms::AlgoConfig config =
       qwr::algorithms::Resolve("qwr", "quick", "ChainGrid", "toy", {});
-  auto env = qwr::envs::MakeEnv("ChainGrid");
-  auto eval_env = qwr::envs::MakeEnv("ChainGrid");
-  auto agent = qwr::algorithms::MakeAgent(config, env->spec().spaces(), /*seed=*/1);
-  return std::make_unique<qwr::harness::Experiment>(
-      std::move(env), std::move(eval_env), std::move(agent),
-      qwr::harness::ExperimentOptions{/*seed=*/1, /*budget_steps=*/1000, /*eval_episodes=*/1});
+  return qwr::harness::BuildExperiment(config, /*seed=*/1, /*budget=*/1000, /*eval_episodes=*/1);
 }
 
 const std::string& ValidState() {

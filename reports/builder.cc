@@ -640,7 +640,9 @@ class Builder {
     for (const std::string& l : labels) {
       for (const auto& [env, b] : bounds) {
         const std::vector<double> s = Scores(
-            Filter(in_suite, [&](const RunRecord& r) { return r.env == env && LabelOf(r) == l; }),
+            // (a structured binding is captured through a reference: clang 14 cannot capture it)
+            Filter(in_suite,
+                   [&, &e = env](const RunRecord& r) { return r.env == e && LabelOf(r) == l; }),
             {});
         if (s.empty()) continue;
         for (double v : s) normalized[l][env].push_back(NormalizeScore(v, b.first, b.second));

@@ -1282,6 +1282,37 @@ TEST_CASE("qwr db accepts --db before or after its subcommand, and read-only com
   CHECK(self.err.find("into itself") != std::string::npos);
 }
 
+TEST_CASE("Read-only commands read a database in a folder they cannot write",
+          "[harness][cli][db][issue13]") {
+  // needs another user than root (root writes everywhere): setpriv drops to nobody
+  if (geteuid() != 0 || !fs::exists("/usr/bin/setpriv")) {
+    WARN("not root or no setpriv: the read-only folder case is not exercised");
+    return;
+  }
+  TempDir dir;
+  const std::string folder = dir / "ro";
+  fs::create_directories(folder);
+  const std::string db = folder + "/results.sqlite";
+  const std::string run_id = QwrRunId();
+  REQUIRE(RunQwr(QwrArgs(db, 500), dir).exit_code == 0);
+  REQUIRE_FALSE(fs::exists(db + "-wal"));
+  const std::string bytes = Slurp(db);
+  // the test folder is private (mkdtemp); nobody may enter it but not write the database folder
+  fs::permissions(fs::path(db).parent_path().parent_path(), fs::perms(0755));
+  fs::permissions(folder, fs::perms(0555));
+  fs::permissions(db, fs::perms(0444));
+  const std::string out = dir / "nobody.out";
+  const std::string command = "/usr/bin/setpriv --reuid=65534 --regid=65534 --clear-groups " +
+                              std::string(QWR_BINARY) + " db ls --db " + db + " > " + out + " 2>&1";
+  const int rc = std::system(command.c_str());
+  INFO(Slurp(out));
+  CHECK(WIFEXITED(rc));
+  CHECK(WEXITSTATUS(rc) == 0);
+  CHECK(Slurp(out).find(run_id) != std::string::npos);
+  CHECK(Slurp(db) == bytes);
+  fs::permissions(folder, fs::perms(0755));
+}
+
 TEST_CASE("Labels with control characters reach neither the terminal nor the SVG raw",
           "[harness][cli][escaping][issue13]") {
   TempDir dir;

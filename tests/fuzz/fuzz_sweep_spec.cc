@@ -5,6 +5,7 @@
 #include <string_view>
 
 #include "core/error.h"
+#include "sweeps/plan.h"
 #include "sweeps/spec.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

@@ -3,6 +3,8 @@ add_subdirectory(nn)
 add_subdirectory(replay)
 
 add_library(qwr_algorithms registry.cc loop_settings.cc actor.cc random/random_agent.cc qwr/settings.cc
-                           qwr/qwr_agent.cc awr/settings.cc awr/awr_agent.cc awr/table_policy.cc)
+                           qwr/qwr_agent.cc awr/settings.cc awr/awr_agent.cc awr/table_policy.cc
+                           torch_init.cc sac/settings.cc sac/sac_agent.cc
+                           ppo/settings.cc ppo/ppo_agent.cc)
 target_include_directories(qwr_algorithms PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(qwr_algorithms PUBLIC qwr_core qwr_replay qwr_nn)

@@ -22,10 +22,14 @@ enum class ActMode {
 // Named scalars of one training iteration, in a fixed order.
 using IterationStats = std::vector<std::pair<std::string, double>>;
 
-// How much data the agent's replay keeps, and how many env steps one iteration collects.
+// How much data the agent's replay keeps, how many env steps one iteration collects (the
+// harness evaluates and records after each), and how often the agent trains during collection.
 struct DataSchedule {
   int steps_per_iteration = 1000;
   replay::Capacity capacity;
+  // TrainStep runs after every `train_every`-th env step of the run (SAC: 1, PPO: its rollout
+  // length); 0: never, the agent learns once per iteration in Train (QWR, AWR)
+  int train_every = 0;
 };
 
 class Agent {
@@ -42,8 +46,14 @@ class Agent {
   virtual void Act(std::span<const double> obs, ActMode mode, std::span<double> action,
                    std::span<float> dist_params) = 0;
 
-  // One iteration of training on the buffer (which holds this iteration's new data).
+  // One iteration of training on the buffer (which holds this iteration's new data); an agent
+  // with a train cadence learns in TrainStep and reports the iteration's statistics here.
   virtual IterationStats Train(replay::ReplayBuffer& buffer, int iteration) = 0;
+
+  // The training cadence (schedule().train_every > 0): called during collection once the run's
+  // env step number `env_steps` (1-based, counted over the whole run) is in the buffer, with the
+  // open episode's current observation set as the buffer's open tail.
+  virtual void TrainStep(replay::ReplayBuffer& /*buffer*/, int64_t /*env_steps*/) {}
 
   // Exact state: networks, optimizers, normalizers, random streams.
   virtual void Save(core::Writer& out) const = 0;

@@ -4,8 +4,10 @@
 
 #include "algorithms/awr/awr_agent.h"
 #include "algorithms/loop_settings.h"
+#include "algorithms/ppo/ppo_agent.h"
 #include "algorithms/qwr/qwr_agent.h"
 #include "algorithms/random/random_agent.h"
+#include "algorithms/sac/sac_agent.h"
 #include "core/strings.h"
 
 namespace qwr::algorithms {
@@ -20,11 +22,19 @@ struct Entry {
   // canonical settings text of defaults + overrides
   std::function<std::string(const core::Overrides&)> resolve;
   std::function<std::unique_ptr<Agent>(const std::string&, const core::Spaces&, uint64_t)> make;
+  bool box_actions = true, discrete_actions = true;
 };
+
+// the declared action spaces of an entry
+struct Actions {
+  bool box = true, discrete = true;
+};
+constexpr Actions kAnyActions{};
+constexpr Actions kBoxOnly{true, false};
 
 template <typename S, typename A>
 Entry MakeEntry(std::string name, std::string doc, const core::ParamSpec<S>& spec,
-                const std::vector<core::Preset>& presets) {
+                const std::vector<core::Preset>& presets, Actions actions = kAnyActions) {
   // the loop's keys (loop_settings.h) are not the agent's
   auto parse = [&spec](const core::Overrides& overrides) {
     S s{};
@@ -41,7 +51,9 @@ Entry MakeEntry(std::string name, std::string doc, const core::ParamSpec<S>& spe
           [parse](const std::string& settings, const core::Spaces& spaces, uint64_t seed) {
             return std::unique_ptr<Agent>(
                 std::make_unique<A>(parse(ParseCanonical(settings)), spaces, seed));
-          }};
+          },
+          actions.box,
+          actions.discrete};
 }
 
 const std::vector<Entry>& Entries() {
@@ -56,6 +68,12 @@ const std::vector<Entry>& Entries() {
       MakeEntry<random::RandomSettings, random::RandomAgent>(
           "random", "uniform random actions (baseline and behaviour policy)", random::RandomSpec(),
           random::RandomPresets()),
+      MakeEntry<sac::SacSettings, sac::SacAgent>(
+          "sac", "Soft Actor-Critic as CleanRL's sac_continuous_action.py runs it", sac::SacSpec(),
+          sac::SacPresets(), kBoxOnly),
+      MakeEntry<ppo::PpoSettings, ppo::PpoAgent>(
+          "ppo", "Proximal Policy Optimization as CleanRL's ppo_continuous_action.py runs it",
+          ppo::PpoSpec(), ppo::PpoPresets(), kBoxOnly),
   };
   return entries;
 }
@@ -82,7 +100,7 @@ AlgoDescription DescribeAlgo(const std::string& name) {
     info.doc += " [experiment loop]";
     params.push_back(std::move(info));
   }
-  return {e.name, e.doc, std::move(params), *e.presets};
+  return {e.name, e.doc, std::move(params), *e.presets, e.box_actions, e.discrete_actions};
 }
 
 AlgoConfig Resolve(const std::string& algo, const std::string& preset, const std::string& env,
@@ -108,7 +126,14 @@ AlgoConfig Resolve(const std::string& algo, const std::string& preset, const std
 
 std::unique_ptr<Agent> MakeAgent(const AlgoConfig& config, const core::Spaces& spaces,
                                  uint64_t seed) {
-  return Find(config.algo).make(config.settings, spaces, seed);
+  const Entry& e = Find(config.algo);
+  if (spaces.action.discrete() ? !e.discrete_actions : !e.box_actions) {
+    throw core::UsageError(
+        config.algo + " is defined for " + (e.discrete_actions ? "discrete" : "continuous (Box)") +
+        " actions only; " + (config.env.empty() ? "this environment" : config.env) + " has " +
+        spaces.action.ToString());
+  }
+  return e.make(config.settings, spaces, seed);
 }
 
 core::Overrides ParseCanonical(const std::string& settings) {

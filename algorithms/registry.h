@@ -20,6 +20,8 @@ struct AlgoDescription {
   std::string doc;
   std::vector<core::ParamInfo> params;
   std::vector<core::Preset> presets;
+  // the action spaces the algorithm is defined for (MakeAgent refuses the others)
+  bool box_actions = true, discrete_actions = true;
 };
 
 // A fully resolved configuration: defaults → preset → per-env preset → overrides.
@@ -37,7 +39,8 @@ AlgoDescription DescribeAlgo(const std::string& name);
 AlgoConfig Resolve(const std::string& algo, const std::string& preset, const std::string& env,
                    const std::string& suite, const core::Overrides& overrides);
 
-// A new agent for `spaces`; all its randomness derives from `seed`.
+// A new agent for `spaces`; all its randomness derives from `seed`. UsageError (naming the
+// algorithm and the space) for an action space the algorithm does not declare.
 std::unique_ptr<Agent> MakeAgent(const AlgoConfig& config, const core::Spaces& spaces,
                                  uint64_t seed);
 

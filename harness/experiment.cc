@@ -80,8 +80,18 @@ void Experiment::Collect(int steps, IterationResult& result) {
           {episodes_done_++, episode_return_, episode_length_, env_steps_, step.truncated});
       episode_open_ = false;
     }
+    TrainOnCadence(result);
   }
   if (episode_open_) buffer_.SetOpenTail(env_->obs());
+}
+
+void Experiment::TrainOnCadence(IterationResult& result) {
+  const int every = agent_->schedule().train_every;
+  if (every <= 0 || env_steps_ % every != 0) return;
+  const auto t0 = std::chrono::steady_clock::now();
+  if (episode_open_) buffer_.SetOpenTail(env_->obs());
+  agent_->TrainStep(buffer_, env_steps_);
+  result.train_seconds += Seconds(t0);
 }
 
 EvalResult Experiment::Evaluate(int episodes) {
@@ -129,12 +139,13 @@ IterationResult Experiment::RunIteration() {
   // training sees at most the capacity: evict before Train (trax actor_critic.py:188-195
   // trains on the last n_replay_epochs epochs; xbpeng frees space before storing)
   buffer_.EvictToCapacity();
-  result.collect_seconds = Seconds(t0);
+  // training on the cadence happened inside the collection
+  result.collect_seconds = Seconds(t0) - result.train_seconds;
 
   t0 = std::chrono::steady_clock::now();
   result.stats = agent_->Train(buffer_, iteration_);
   buffer_.EndIteration();
-  result.train_seconds = Seconds(t0);
+  result.train_seconds += Seconds(t0);
 
   t0 = std::chrono::steady_clock::now();
   result.eval = Evaluate(options_.eval_episodes);

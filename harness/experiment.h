@@ -71,6 +71,8 @@ class Experiment {
 
  private:
   void Collect(int steps, IterationResult& result);
+  // the agent's TrainStep when the run's step count reaches its cadence
+  void TrainOnCadence(IterationResult& result);
   void StartEpisode();
   // the action the env receives: the sampled one, or clipped to the box
   std::span<const double> EnvAction(const core::ActionSpace& space, std::span<const double> action,

@@ -1,3 +1,3 @@
-foreach(dir nn replay qwr awr theory alloc)
+foreach(dir nn replay qwr awr sac ppo theory alloc)
   add_subdirectory(${dir})
 endforeach()

@@ -1,8 +1,10 @@
 // The conformance test every agent passes: same seed ⇒ bit-identical training, different
-// seed ⇒ different parameters, save → load ⇒ identical continuation.
+// seed ⇒ different parameters, save → load ⇒ identical continuation, bad settings ⇒ UsageError;
+// an algorithm runs on the action spaces it declares and refuses the others.
 #include <catch2/catch.hpp>
 
 #include "common.h"
+#include "core/error.h"
 
 namespace qwr::testing {
 namespace {
@@ -35,11 +37,24 @@ std::vector<Case> Cases() {
       {{"collect", "episodes"}, {"truncation_as_terminal", "true"}, {"clip_actions", "true"}});
   core::Overrides awr_table = awr_small;
   awr_table.push_back({"policy_arch", "table"});
+  // SAC trains on the per-step cadence from step 101; PPO's 256-step rollouts end inside
+  // iterations, so a checkpoint falls mid-rollout
+  const core::Overrides sac_small = {{"learning_starts", "100"},
+                                     {"batch_size", "16"},
+                                     {"steps_per_iteration", "150"},
+                                     {"hidden", "16,16"}};
+  const core::Overrides ppo_small = {{"num_steps", "256"},
+                                     {"num_minibatches", "4"},
+                                     {"update_epochs", "2"},
+                                     {"steps_per_iteration", "150"},
+                                     {"hidden", "16,16"}};
   return {{"qwr", "PointMass", qwr_small},         {"qwr", "ChainGrid", qwr_small},
           {"qwr", "Breakout", qwr_small},          {"awr", "PointMass", awr_learned},
           {"awr", "ChainContinuous", awr_fourier}, {"random", "Hopper", {}},
           {"awr", "Hopper", awr_xbpeng},           {"awr", "PointMass", awr_trax},
-          {"qwr", "PointMass", qwr_loop},          {"awr", "ChainGrid", awr_table}};
+          {"qwr", "PointMass", qwr_loop},          {"awr", "ChainGrid", awr_table},
+          {"sac", "PointMass", sac_small},         {"ppo", "PointMass", ppo_small},
+          {"ppo", "Hopper", ppo_small}};
 }
 
 struct Outcome {
@@ -82,6 +97,36 @@ TEST_CASE("Every agent continues identically after save and load mid-run") {
     for (int i = 1; i < 3; ++i) evals.push_back(second->RunIteration().eval.mean_return);
     CHECK(evals == straight.evals);
     CHECK(second->agent().ParameterHash() == straight.hash);
+  }
+}
+
+TEST_CASE("Every algorithm runs on the action spaces it declares and refuses the others") {
+  // PointMass has a box, ChainGrid a discrete set; the skip is by the declared capability
+  for (const std::string& algo : algorithms::AlgoNames()) {
+    const algorithms::AlgoDescription d = algorithms::DescribeAlgo(algo);
+    for (const auto& [env, box] : {std::pair{"PointMass", true}, std::pair{"ChainGrid", false}}) {
+      INFO(algo << " on " << env);
+      const bool declared = box ? d.box_actions : d.discrete_actions;
+      if (declared) {
+        auto e = MakeExperiment(algo, env, {{"steps_per_iteration", "20"}}, 0, 20, 1);
+        CHECK(e->agent().dist_param_size() > 0);
+      } else {
+        CHECK_THROWS_AS(MakeExperiment(algo, env, {}, 0, 20, 1), core::UsageError);
+      }
+    }
+  }
+}
+
+TEST_CASE("Every algorithm rejects unknown parameters and out-of-range values") {
+  for (const std::string& algo : algorithms::AlgoNames()) {
+    INFO(algo);
+    CHECK_THROWS_AS(algorithms::Resolve(algo, "quick", "PointMass", "toy", {{"no_such_key", "1"}}),
+                    core::UsageError);
+    CHECK_THROWS_AS(
+        algorithms::Resolve(algo, "quick", "PointMass", "toy", {{"steps_per_iteration", "0"}}),
+        core::UsageError);
+    CHECK_THROWS_AS(algorithms::Resolve(algo, "no_such_preset", "PointMass", "toy", {}),
+                    core::UsageError);
   }
 }
 

@@ -1,0 +1,44 @@
+// SAC and PPO meet the PointMass bar the other agents meet (claims_test.cc): at least 80 % of
+// the way from the zero action's return to the reference controller's, SAC (quick) within
+// 20,000 env steps and PPO (cleanrl) within 100,000, through harness::Experiment with seed 0
+// and the 20 evaluation starts of seed 0.
+#include <catch2/catch.hpp>
+
+#include "common.h"
+#include "envs/toy/point_mass.h"
+
+namespace qwr::testing {
+namespace {
+
+// the bar: noop + 0.8 (controller - noop), both averaged over the evaluation starts (the same
+// computation as claims_test.cc's ReferenceReturns)
+double PointMassBar() {
+  double controller = 0, noop = 0;
+  for (int i = 0; i < 20; ++i) {
+    auto env = envs::MakeEnv("PointMass");
+    env->Reset(core::Rng::Derive(0, "eval/" + std::to_string(i)).NextU64());
+    const auto obs = env->obs();
+    controller += envs::PointMass::ControllerReturn({obs[0], obs[1], obs[2], obs[3]}) / 20;
+    const double zero[] = {0.0, 0.0};
+    for (int t = 0; t < env->spec().time_limit; ++t) noop += env->Step(zero).reward / 20;
+  }
+  return noop + 0.8 * (controller - noop);
+}
+
+double FinalReturn(const std::string& algo, const std::string& preset, int64_t budget) {
+  auto e = MakeExperiment(algo, "PointMass", {}, /*seed=*/0, budget, /*eval_episodes=*/20, preset);
+  double final_return = 0;
+  while (!e->Done()) final_return = e->RunIteration().eval.mean_return;
+  return final_return;
+}
+
+TEST_CASE("SAC reaches 80 percent of the reference controller's return within 20K steps") {
+  CHECK(FinalReturn("sac", "quick", /*budget=*/20000) >= PointMassBar());
+}
+
+TEST_CASE("PPO reaches 80 percent of the reference controller's return within 100K steps") {
+  CHECK(FinalReturn("ppo", "cleanrl", /*budget=*/100000) >= PointMassBar());
+}
+
+}  // namespace
+}  // namespace qwr::testing

@@ -169,7 +169,7 @@ TEST_CASE("The shipped sweeps expand to the documented number of cells") {
   // QWR-LSE on Hopper and the 2 chains, AWR and Random on Hopper, AWR-memorizing and Behaviour on
   // the 2 chains; 3 seeds
   CHECK(count("quick") == (3 + 1 + 1 + 2 + 2) * 3);
-  CHECK(count("paper-mujoco") == 7 * 4 * 5);  // 7 labels x 4 MuJoCo envs x 5 seeds
+  CHECK(count("paper-mujoco") == 9 * 4 * 5);  // 9 labels x 4 MuJoCo envs x 5 seeds
   CHECK(count("clip-actions") == 2 * 2 * 5);  // raw and clipped x 2 envs x 5 seeds
   CHECK(count("minatar") == 6 * 5 * 5);       // 6 labels x 5 games x 5 seeds
   CHECK(count("degenerate") == 4 * 2 * 10);   // 4 entries x 2 chains x 10 seeds

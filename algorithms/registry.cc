@@ -124,16 +124,20 @@ AlgoConfig Resolve(const std::string& algo, const std::string& preset, const std
       algo, preset, env, suite, e.resolve(all) + LoopSpec().Canonical(loop), found->budget_steps};
 }
 
+void CheckActionSpace(const std::string& algo, const std::string& env,
+                      const core::ActionSpace& action) {
+  const Entry& e = Find(algo);
+  if (action.discrete() ? !e.discrete_actions : !e.box_actions) {
+    throw core::UsageError(
+        algo + " is defined for " + (e.discrete_actions ? "discrete" : "continuous (Box)") +
+        " actions only; " + (env.empty() ? "this environment" : env) + " has " + action.ToString());
+  }
+}
+
 std::unique_ptr<Agent> MakeAgent(const AlgoConfig& config, const core::Spaces& spaces,
                                  uint64_t seed) {
-  const Entry& e = Find(config.algo);
-  if (spaces.action.discrete() ? !e.discrete_actions : !e.box_actions) {
-    throw core::UsageError(
-        config.algo + " is defined for " + (e.discrete_actions ? "discrete" : "continuous (Box)") +
-        " actions only; " + (config.env.empty() ? "this environment" : config.env) + " has " +
-        spaces.action.ToString());
-  }
-  return e.make(config.settings, spaces, seed);
+  CheckActionSpace(config.algo, config.env, spaces.action);
+  return Find(config.algo).make(config.settings, spaces, seed);
 }
 
 core::Overrides ParseCanonical(const std::string& settings) {

@@ -39,6 +39,11 @@ AlgoDescription DescribeAlgo(const std::string& name);
 AlgoConfig Resolve(const std::string& algo, const std::string& preset, const std::string& env,
                    const std::string& suite, const core::Overrides& overrides);
 
+// UsageError (naming the algorithm, the environment and its action space) unless `algo`
+// declares `action`'s kind; MakeAgent checks the same.
+void CheckActionSpace(const std::string& algo, const std::string& env,
+                      const core::ActionSpace& action);
+
 // A new agent for `spaces`; all its randomness derives from `seed`. UsageError (naming the
 // algorithm and the space) for an action space the algorithm does not declare.
 std::unique_ptr<Agent> MakeAgent(const AlgoConfig& config, const core::Spaces& spaces,

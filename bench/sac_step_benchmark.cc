@@ -7,6 +7,7 @@
 //   BM_SacQStep/<Env>    SampleBatch + QStep (the part every update runs)
 //   BM_SacAct/<Env>      one exploring action (acting between updates)
 //   BM_Gemm/256x256x256  Eigen float C(H×B) = W(H×H) · X(H×B), the hidden layer's product
+//   BM_Gemm/256x256x6144 the reference shape of critic_step_benchmark
 //
 // <Env> is Hopper (obs 11, action 3) or HalfCheetah (obs 17, action 6). The buffer holds
 // 100,000 random steps. GFLOP/s counts the multiply-adds of the dense layers performed.
@@ -155,6 +156,9 @@ void BM_Gemm(benchmark::State& state, int m, int k, int n) {
 void RegisterAll() {
   benchmark::RegisterBenchmark("BM_Gemm/256x256x256", BM_Gemm, 256, 256, 256)
       ->Unit(benchmark::kMicrosecond);
+  // critic_step_benchmark's reference shape, for comparison across the two binaries
+  benchmark::RegisterBenchmark("BM_Gemm/256x256x6144", BM_Gemm, 256, 256, 6144)
+      ->Unit(benchmark::kMillisecond);
   for (const EnvShape& e : {kHopper, kHalfCheetah}) {
     benchmark::RegisterBenchmark((std::string("BM_SacUpdate/") + e.name).c_str(), BM_SacUpdate, e)
         ->Unit(benchmark::kMillisecond);

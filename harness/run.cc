@@ -329,6 +329,8 @@ ResolvedRun ResolveRun(const RunOptions& options) {
   const auto env = envs::MakeEnv(options.env);
   const algorithms::AlgoConfig config = algorithms::Resolve(
       options.algo, options.preset, options.env, env->spec().suite, options.overrides);
+  // refused before anything is stored
+  algorithms::CheckActionSpace(options.algo, options.env, env->spec().action);
   const int64_t budget = options.budget_steps.value_or(config.default_budget);
   if (budget <= 0) {
     throw core::UsageError(

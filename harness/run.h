@@ -30,7 +30,7 @@ struct RunOptions {
   // retrain from scratch even though results are stored: the stored rows stay (and are what
   // reports show) until the new attempt reaches the stored env steps, then are replaced at once
   bool restart = false;
-  int threads = 1;                      // GEMM threads of this run (nn::SetGemmThreads)
+  int threads = 1;  // GEMM threads of this run (nn::SetGemmThreads)
 };
 
 // What a run resolves to before anything is written.

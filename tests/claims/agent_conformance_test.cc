@@ -48,12 +48,18 @@ std::vector<Case> Cases() {
                                      {"update_epochs", "2"},
                                      {"steps_per_iteration", "150"},
                                      {"hidden", "16,16"}};
-  return {{"qwr", "PointMass", qwr_small},         {"qwr", "ChainGrid", qwr_small},
-          {"qwr", "Breakout", qwr_small},          {"awr", "PointMass", awr_learned},
-          {"awr", "ChainContinuous", awr_fourier}, {"random", "Hopper", {}},
-          {"awr", "Hopper", awr_xbpeng},           {"awr", "PointMass", awr_trax},
-          {"qwr", "PointMass", qwr_loop},          {"awr", "ChainGrid", awr_table},
-          {"sac", "PointMass", sac_small},         {"ppo", "PointMass", ppo_small},
+  return {{"qwr", "PointMass", qwr_small},
+          {"qwr", "ChainGrid", qwr_small},
+          {"qwr", "Breakout", qwr_small},
+          {"awr", "PointMass", awr_learned},
+          {"awr", "ChainContinuous", awr_fourier},
+          {"random", "Hopper", {}},
+          {"awr", "Hopper", awr_xbpeng},
+          {"awr", "PointMass", awr_trax},
+          {"qwr", "PointMass", qwr_loop},
+          {"awr", "ChainGrid", awr_table},
+          {"sac", "PointMass", sac_small},
+          {"ppo", "PointMass", ppo_small},
           {"ppo", "Hopper", ppo_small}};
 }
 

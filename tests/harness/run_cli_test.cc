@@ -208,8 +208,8 @@ std::string CheckpointState(const std::string& path) {
   in.Tag("staged");
   CHECK(in.I64() == 0);
   CHECK(in.U64() == 0);
-  const size_t header = (8 + run_id.size()) + (8 + version.size()) + 8 + 16 +
-                        (8 + backend.size()) + (8 + 6) + 16;
+  const size_t header =
+      (8 + run_id.size()) + (8 + version.size()) + 8 + 16 + (8 + backend.size()) + (8 + 6) + 16;
   REQUIRE(payload.size() > header);
   return payload.substr(header);
 }

@@ -43,11 +43,17 @@ cmake -S . -B "$asan_build" -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_COMPILER=clang+
   -DCMAKE_EXE_LINKER_FLAGS="$sanitize" -DQWR_WERROR=ON -DQWR_BUILD_TESTS=ON \
   -DQWR_BUILD_BENCH=OFF -DQWR_FUZZ=ON "${launcher[@]}"
 unit_tests=(qwr core_tests db_tests sweeps_tests reports_tests nn_tests replay_tests qwr_tests
-  awr_tests harness_tests fuzz_sweep_spec fuzz_set fuzz_checkpoint)
+  awr_tests sac_tests ppo_tests harness_tests fuzz_sweep_spec fuzz_set fuzz_checkpoint)
+# (the target list is read once: grep -q on a pipe would end cmake early, which pipefail fails)
+targets="$(cmake --build "$asan_build" --target help)"
 available=()
 for t in "${unit_tests[@]}"; do
-  if cmake --build "$asan_build" --target help | grep -q "^\.\.\. $t\$"; then available+=("$t"); fi
+  if grep -qx "\.\.\. $t" <<< "$targets"; then available+=("$t"); fi
 done
+if [ ${#available[@]} -eq 0 ]; then
+  echo "test.sh: none of the sanitizer build's test targets exist: ${unit_tests[*]}" >&2
+  exit 1
+fi
 cmake --build "$asan_build" -j "$(nproc)" --target "${available[@]}"
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:strict_string_checks=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"

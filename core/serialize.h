@@ -74,7 +74,9 @@ class Reader {
   }
   void Raw(void* data, size_t n) {
     Need(n);
-    std::memcpy(data, bytes_.data() + pos_, n);
+    // an empty array's data() may be null, which memcpy must not get even for 0 bytes (found
+    // by fuzz_checkpoint)
+    if (n > 0) std::memcpy(data, bytes_.data() + pos_, n);
     pos_ += n;
   }
   bool AtEnd() const { return pos_ == bytes_.size(); }

@@ -58,7 +58,8 @@ cmake --build "$asan_build" -j "$(nproc)" --target "${available[@]}"
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:strict_string_checks=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 # the unit test executables that were built, plus the fuzz regression replays
-regex="^($(printf '%s|' "${available[@]}" | sed 's/|$//')): |^fuzz: "
+# (Catch2 cases register as "<executable>:<case name>")
+regex="^($(printf '%s|' "${available[@]}" | sed 's/|$//')):|^fuzz: "
 (cd "$asan_build" && ctest --output-on-failure -j "$(nproc)" -R "$regex" -LE 'slurm|claims')
 
 # fuzzing: each target from its regression inputs (the seed corpus) for a few seconds; a crash

@@ -1,6 +1,14 @@
 #include "algorithms/awr/settings.h"
 
 namespace qwr::algorithms::awr {
+namespace {
+
+core::Overrides Join(core::Overrides a, const core::Overrides& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+
+}  // namespace
 
 const core::ParamSpec<AwrSettings>& AwrSpec() {
   static const auto* spec = [] {
@@ -61,6 +69,18 @@ const std::vector<core::Preset>& AwrPresets() {
   };
   // xbpeng's data handling in every environment: box-normalized actions (rl_agent.py:214-228)
   // and minibatches over shuffled epochs (awr_agent.py:255-316)
+  // QWR's paper budget and machinery (light_mujoco.gin), shared by `trax` and `matched`
+  const core::Overrides paper_machinery = {{"steps_per_iteration", "1000"},
+                                           {"critic_steps", "3000"},
+                                           {"actor_steps", "3000"},
+                                           {"scale_steps_with_data", "false"},
+                                           {"batch_size", "256"},
+                                           {"optimizer", "adam"},
+                                           {"critic_lr", "5e-4"},
+                                           {"actor_lr", "1e-4"},
+                                           {"grad_clip", "50"},
+                                           {"hidden", "256,256"},
+                                           {"policy_std", "0.4"}};
   const core::Overrides peng_all = {{"normalize_actions", "true"}, {"shuffled_epochs", "true"}};
   static const std::vector<core::Preset> presets = {
       {"peng",
@@ -79,22 +99,11 @@ const std::vector<core::Preset>& AwrPresets() {
        "1+3-step TD(0.95) slices with a target network synced every 100 critic steps, "
        "advantages normalized per batch, beta 1, w_max 20, Adam 5e-4/1e-4 with clip 50, 2x256, "
        "std 0.4, no bound penalty",
-       {{"variant", "trax"},
-        {"steps_per_iteration", "1000"},
-        {"replay_iterations", "50"},
-        {"critic_steps", "3000"},
-        {"actor_steps", "3000"},
-        {"scale_steps_with_data", "false"},
-        {"batch_size", "256"},
-        {"optimizer", "adam"},
-        {"critic_lr", "5e-4"},
-        {"actor_lr", "1e-4"},
-        {"grad_clip", "50"},
-        {"hidden", "256,256"},
-        {"policy_std", "0.4"},
-        {"action_bound_penalty", "0"},
-        {"margin", "3"},
-        {"update_frequency", "100"}},
+       Join(paper_machinery, {{"variant", "trax"},
+                              {"replay_iterations", "50"},
+                              {"action_bound_penalty", "0"},
+                              {"margin", "3"},
+                              {"update_frequency", "100"}}),
        {{"minatar", {{"hidden", "128"}}}},
        /*budget_steps=*/100000},
       {"matched",
@@ -102,18 +111,7 @@ const std::vector<core::Preset>& AwrPresets() {
        "networks, Adam 5e-4/1e-4 with clip 50, batch 256, 1000 steps and 3000 critic / 3000 "
        "actor steps per iteration, 50K replay, std 0.4; departs from xbpeng in the optimizer, "
        "budget and sizes, so that only the critic's targets differ from QWR",
-       {{"steps_per_iteration", "1000"},
-        {"replay_steps", "50000"},
-        {"critic_steps", "3000"},
-        {"actor_steps", "3000"},
-        {"scale_steps_with_data", "false"},
-        {"batch_size", "256"},
-        {"optimizer", "adam"},
-        {"critic_lr", "5e-4"},
-        {"actor_lr", "1e-4"},
-        {"grad_clip", "50"},
-        {"hidden", "256,256"},
-        {"policy_std", "0.4"}},
+       Join(paper_machinery, {{"replay_steps", "50000"}}),
        {{"minatar", {{"hidden", "128"}}}},
        /*budget_steps=*/100000},
       {"quick",

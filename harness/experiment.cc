@@ -97,6 +97,7 @@ void Experiment::TrainOnCadence(IterationResult& result) {
 EvalResult Experiment::Evaluate(int episodes) {
   EvalResult out;
   std::vector<double> returns;
+  int64_t total_length = 0;
   std::vector<double> action(action_.size());
   std::vector<float> dist(dist_.size());
   std::vector<double> clipped(action_.size());
@@ -108,24 +109,30 @@ EvalResult Experiment::Evaluate(int episodes) {
     const uint64_t seed = core::Rng::Derive(options_.seed, "eval/" + std::to_string(e)).NextU64();
     std::span<const double> obs = eval_env_->Reset(seed);
     double ret = 0;
+    int64_t length = 0;
     while (true) {
       agent_->Act(obs, algorithms::ActMode::kDeterministic, action, dist);
       const envs::StepResult step = eval_env_->Step(EnvAction(space, action, clipped));
       ret += step.reward;
+      ++length;
       obs = step.obs;
       if (step.terminated || step.truncated) break;
     }
     returns.push_back(ret);
+    total_length += length;
   }
   double sum = 0, sq = 0;
   for (double r : returns) sum += r;
   out.episodes = static_cast<int>(returns.size());
   out.mean_return = out.episodes ? sum / out.episodes : 0.0;
+  out.mean_length = out.episodes ? static_cast<double>(total_length) / out.episodes : 0.0;
   for (double r : returns) sq += (r - out.mean_return) * (r - out.mean_return);
   // population std over the evaluation episodes
   out.std_return = out.episodes ? std::sqrt(sq / out.episodes) : 0.0;
   return out;
 }
+
+double ParameterHashStat(uint64_t hash) { return static_cast<double>(hash >> 12); }
 
 IterationResult Experiment::RunIteration() {
   if (Done()) throw std::logic_error("Experiment: budget already reached");
@@ -159,6 +166,10 @@ IterationResult Experiment::RunIteration() {
   result.stats.emplace_back("episodes_ended", static_cast<double>(result.episodes.size()));
   result.stats.emplace_back("episodes_truncated", static_cast<double>(truncated));
   result.stats.emplace_back("collected_steps", static_cast<double>(env_steps_ - steps_before));
+  // for the report (a policy that stands still is told apart by its episode length) and for
+  // `qwr verify` (the parameters after the iteration, bit for bit)
+  result.stats.emplace_back("eval/mean_length", result.eval.mean_length);
+  result.stats.emplace_back(kParameterHashStat, ParameterHashStat(agent_->ParameterHash()));
   result.stats.emplace_back("time/collect_seconds", result.collect_seconds);
   result.stats.emplace_back("time/train_seconds", result.train_seconds);
   result.stats.emplace_back("time/eval_seconds", result.eval_seconds);

@@ -34,8 +34,15 @@ struct EpisodeRecord {
 
 struct EvalResult {
   double mean_return = 0, std_return = 0;
+  double mean_length = 0;  // mean episode length (a Hopper that stands still lasts 1000 steps)
   int episodes = 0;
 };
+
+// The stored form of Agent::ParameterHash(): its top 52 bits, exact in a double, so that it
+// lives among an iteration's statistics (key kParameterHashStat) and `qwr verify` compares it
+// bit for bit.
+inline constexpr const char* kParameterHashStat = "parameter_hash52";
+double ParameterHashStat(uint64_t hash);
 
 struct IterationResult {
   int iteration = 0;      // 0-based index of the iteration just finished

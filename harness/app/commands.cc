@@ -17,6 +17,7 @@
 #include "db/store.h"
 #include "envs/registry.h"
 #include "harness/run.h"
+#include "harness/verify.h"
 
 namespace qwr::app {
 namespace {
@@ -167,6 +168,35 @@ void AddEval(CLI::App& app) {
         *db, *run,
         static_cast<int>(ParseIntFlag("--episodes", *episodes, /*lo=*/1, /*hi=*/1000000)));
     return 0;
+  });
+}
+
+// qwr verify RUN [--iterations K | all]
+void AddVerify(CLI::App& app) {
+  CLI::App* sub = app.add_subcommand(
+      "verify",
+      "retrain a stored run's first iterations from scratch and compare them bit for bit "
+      "(exit 0 equal, 1 a difference, 2 not comparable)");
+  auto run = std::make_shared<std::string>();
+  auto db = std::make_shared<std::string>("results.sqlite");
+  auto iterations = std::make_shared<std::string>("3");
+  auto quiet = std::make_shared<bool>(false);
+  sub->add_option("run", *run, "run id, or a unique prefix of one")->required();
+  sub->add_option("--db", *db, "SQLite database (opened read-only)")->capture_default_str();
+  sub->add_option("--iterations", *iterations, "iterations to retrain: a number, or 'all'")
+      ->capture_default_str();
+  sub->add_flag("--quiet", *quiet, "no line per iteration");
+  AddCommand(app, sub, [=] {
+    harness::VerifyOptions o;
+    o.db_path = *db;
+    o.run = *run;
+    o.quiet = *quiet;
+    if (*iterations != "all") {
+      o.iterations = ParseIntFlag("--iterations", *iterations, /*lo=*/1, /*hi=*/100000000);
+    }
+    const harness::VerifyResult r = harness::VerifyRun(o);
+    std::printf("%s\n", harness::DescribeVerify(r).c_str());
+    return r.ok() ? 0 : 1;
   });
 }
 
@@ -325,6 +355,7 @@ void RegisterCommands(CLI::App& app) {
   AddAlgos(app);
   AddRun(app);
   AddEval(app);
+  AddVerify(app);
   AddSweepCommands(app);
   AddDb(app);
   AddReportCommands(app);

@@ -15,6 +15,7 @@
 
 #include "algorithms/nn/gemm.h"
 #include "algorithms/registry.h"
+#include "core/clock.h"
 #include "core/error.h"
 #include "core/hash.h"
 #include "core/interrupt.h"
@@ -275,6 +276,12 @@ class HeartbeatThread {
   std::thread thread_;
 };
 
+// The run reached its --stop-at deadline at an iteration boundary.
+class DeadlineReached : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 // The first non-finite diagnostic, or "" if all are finite.
 std::string NonFinite(const algorithms::IterationStats& stats, const algorithms::Agent& agent) {
   for (const auto& [key, value] : stats) {
@@ -530,8 +537,18 @@ int TrainRun(const RunOptions& options) {
   const double cpu_start = CpuSeconds();
   double last_eval = NAN;
   const std::string name = core::TerminalSafe(fmt::format("{} {} seed {}", r.label, r.env, r.seed));
+  // the deadline's prediction of the next iteration's wall time: the last one's, at first the
+  // stored mean
+  double iteration_seconds = stored.iterations > 0 ? stored.wall_seconds / stored.iterations : 0;
   try {
     while (!experiment->Done()) {
+      const double iteration_start = options.stop_at ? core::WallClock() : 0;
+      if (options.stop_at && iteration_start + iteration_seconds > *options.stop_at) {
+        throw DeadlineReached(fmt::format(
+            "stopped at the deadline after iteration {} (the next would end at {:.0f} s past it); "
+            "resumable",
+            experiment->iteration(), iteration_start + iteration_seconds - *options.stop_at));
+      }
       const IterationResult result = experiment->RunIteration();
       if (heartbeat.lost()) throw db::LeaseLost("the lease was taken over");
       if (const std::string bad = NonFinite(result.stats, experiment->agent()); !bad.empty()) {
@@ -586,8 +603,20 @@ int TrainRun(const RunOptions& options) {
             static_cast<double>(result.env_steps), static_cast<double>(r.budget_steps), "steps",
             fmt::format("{} | iter {} | eval {:.1f}", name, result.iteration + 1, last_eval));
       }
+      if (options.stop_at) iteration_seconds = core::WallClock() - iteration_start;
       core::ThrowIfStopRequested();
     }
+  } catch (const DeadlineReached& e) {
+    progress.Finish();
+    if (staging && was_done) {
+      store.SetStatus(
+          r.run_id, db::RunStatus::kDone,
+          std::string("restart ") + e.what() + "; the stored results are kept until it catches up");
+    } else if (!keep_done(e.what())) {
+      store.SetStatus(r.run_id, db::RunStatus::kInterrupted, e.what());
+    }
+    std::fprintf(stderr, "run %s %s\n", r.run_id.c_str(), e.what());
+    return core::kExitInterrupted;
   } catch (const db::LeaseLost& e) {
     // the run is another trainer's now: its status, rows and checkpoint are left to it
     progress.Finish();

@@ -31,6 +31,10 @@ struct RunOptions {
   // reports show) until the new attempt reaches the stored env steps, then are replaced at once
   bool restart = false;
   int threads = 1;  // GEMM threads of this run (nn::SetGemmThreads)
+  // a deadline in unix seconds of core::WallClock: the run stops at the iteration boundary
+  // before an iteration that would end after it (predicted by the last iteration's wall time,
+  // or the stored mean), with its checkpoint, status interrupted and exit code 75
+  std::optional<double> stop_at;
 };
 
 // What a run resolves to before anything is written.

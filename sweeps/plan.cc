@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
+#include <algorithm>
 #include <limits>
 #include <map>
 #include <sstream>
@@ -227,7 +228,8 @@ Cell ReadManifestCell(const std::string& path, int index) {
   return std::move(plan.cells[static_cast<size_t>(index)]);
 }
 
-std::string DescribePlan(const Plan& plan, const std::function<bool(const Cell&)>& is_done) {
+std::string DescribePlanStates(const Plan& plan,
+                               const std::function<std::string(const Cell&)>& state) {
   // column widths from the content
   size_t label_w = 5, env_w = 3;
   for (const Cell& c : plan.cells) {
@@ -236,22 +238,42 @@ std::string DescribePlan(const Plan& plan, const std::function<bool(const Cell&)
   }
   std::string out =
       fmt::format("{:>5}  {:<{}}  {:<{}}  {:>6}  {:>10}  {:<16}{}\n", "index", "label", label_w,
-                  "env", env_w, "seed", "budget", "run id", is_done ? "  status" : "");
-  int done = 0;
+                  "env", env_w, "seed", "budget", "run id", state ? "  status" : "");
+  std::vector<std::pair<std::string, int>> counts;  // first word of the status, in order seen
   for (const Cell& c : plan.cells) {
     std::string status;
-    if (is_done) {
-      const bool d = is_done(c);
-      done += d ? 1 : 0;
-      status = d ? "  done" : "  todo";
+    if (state) {
+      status = state(c);
+      const std::string word = status.substr(0, status.find(' '));
+      auto it = std::find_if(counts.begin(), counts.end(),
+                             [&](const auto& p) { return p.first == word; });
+      if (it == counts.end()) {
+        counts.emplace_back(word, 1);
+      } else {
+        ++it->second;
+      }
+      status = "  " + status;
     }
     out += fmt::format("{:>5}  {:<{}}  {:<{}}  {:>6}  {:>10}  {:<16}{}\n", c.index, c.label,
                        label_w, c.env, env_w, c.seed, c.budget_steps, c.run_id, status);
   }
   out += fmt::format("sweep '{}': {} cells", plan.name, plan.cells.size());
-  if (is_done) out += fmt::format(", {} done, {} to run", done, plan.cells.size() - done);
+  if (state) {
+    // every status but todo by its count, then what is left to run (all but done)
+    int done = 0;
+    for (const auto& [word, n] : counts) {
+      if (word == "done") done = n;
+      if (word != "todo") out += fmt::format(", {} {}", n, word);
+    }
+    out += fmt::format(", {} to run", static_cast<int>(plan.cells.size()) - done);
+  }
   out += "\n";
   return out;
+}
+
+std::string DescribePlan(const Plan& plan, const std::function<bool(const Cell&)>& is_done) {
+  if (!is_done) return DescribePlanStates(plan, {});
+  return DescribePlanStates(plan, [&](const Cell& c) { return is_done(c) ? "done" : "todo"; });
 }
 
 }  // namespace qwr::sweeps

@@ -73,6 +73,12 @@ Cell ReadManifestCell(const std::string& path, int index);
 // the cells `is_done` accepts when it is set): what `qwr sweep --dry-run` prints.
 std::string DescribePlan(const Plan& plan, const std::function<bool(const Cell&)>& is_done = {});
 
+// The same table with a free-form status per cell ("done", "running 37/100", "partial 3/100",
+// "stale", "todo"); the closing line counts the cells by the status's first word (todo aside)
+// and says how many are left to run (every cell not done).
+std::string DescribePlanStates(const Plan& plan,
+                               const std::function<std::string(const Cell&)>& state);
+
 }  // namespace qwr::sweeps
 
 #endif  // QWR_SWEEPS_PLAN_H_

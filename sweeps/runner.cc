@@ -10,6 +10,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cerrno>
 #include <chrono>
@@ -18,7 +19,9 @@
 #include <deque>
 #include <filesystem>
 #include <map>
+#include <set>
 
+#include "core/clock.h"
 #include "core/error.h"
 #include "core/interrupt.h"
 #include "core/strings.h"
@@ -150,13 +153,16 @@ class Runner {
   void Loop(const sigset_t& wanted) {
     auto last_plain = Clock::now();
     while (true) {
-      // fill free slots unless stopping
-      while (!stopping_ && !pending_.empty() && static_cast<int>(running_.size()) < options_.jobs) {
-        const size_t i = pending_.front();
-        pending_.pop_front();
+      // fill free slots unless stopping: the first pending cell that fits before the deadline
+      while (!stopping_ && static_cast<int>(running_.size()) < options_.jobs) {
+        const auto next =
+            std::find_if(pending_.begin(), pending_.end(), [&](size_t i) { return Fits(i); });
+        if (next == pending_.end()) break;
+        const size_t i = *next;
+        pending_.erase(next);
         Launch(i);  // may find the cell running elsewhere and not start it
       }
-      if (running_.empty() && (pending_.empty() || stopping_)) break;
+      if (running_.empty() && (pending_.empty() || stopping_ || !AnyFits())) break;
       if (tty_) StatusLine();
 
       // wait for a child to end, a signal, or the next progress tick
@@ -172,6 +178,34 @@ class Runner {
       }
     }
     if (tty_ && options_.progress != nullptr) std::fputs("\r\033[K", options_.progress);
+  }
+
+  double ClockNow() const { return options_.clock ? options_.clock() : core::WallClock(); }
+
+  double Predicted(size_t i) {
+    auto [it, fresh] = predicted_.try_emplace(i, 0.0);
+    if (fresh && options_.predict) it->second = options_.predict(cells_[i]);
+    return it->second;
+  }
+
+  // whether cell i may start now: no deadline, or predicted to end by it (said once per cell)
+  bool Fits(size_t i) {
+    if (!options_.deadline) return true;
+    const double left = *options_.deadline - ClockNow();
+    if (Predicted(i) <= left) return true;
+    if (told_unfit_.insert(i).second) {
+      const Cell& c = cells_[i];
+      Event(
+          fmt::format("cell {} ({}, {}, seed {}) is predicted to take {}, {} before the "
+                      "deadline: not started",
+                      c.index, core::TerminalSafe(c.label), c.env, c.seed,
+                      FormatDuration(Predicted(i)), FormatDuration(std::max(0.0, left))));
+    }
+    return false;
+  }
+
+  bool AnyFits() {
+    return std::any_of(pending_.begin(), pending_.end(), [&](size_t i) { return Fits(i); });
   }
 
   void OnStopSignal(int sig) {
@@ -299,8 +333,12 @@ class Runner {
     CellResult& result = report_.cells[r.cell];
     result.exit_code = code;
     result.seconds = std::chrono::duration<double>(Clock::now() - r.started).count();
-    const std::string name = fmt::format("cell {} ({}, {}, seed {})", cell.index,
-                                         core::TerminalSafe(cell.label), cell.env, cell.seed);
+    std::string name = fmt::format("cell {} ({}, {}, seed {})", cell.index,
+                                   core::TerminalSafe(cell.label), cell.env, cell.seed);
+    if (options_.predict) {
+      name += fmt::format(" [predicted {}, actual {}]", FormatDuration(Predicted(r.cell)),
+                          FormatDuration(result.seconds));
+    }
     if (code == 0) {
       result.status = CellStatus::kDone;
       ++report_.done;
@@ -420,6 +458,8 @@ class Runner {
   std::vector<Running> running_;
   Clock::time_point start_;
   double done_seconds_ = 0.0;
+  std::map<size_t, double> predicted_;  // predicted wall seconds by cell position
+  std::set<size_t> told_unfit_;
 };
 
 }  // namespace
@@ -470,6 +510,8 @@ std::vector<std::string> QwrRunCommand(const Cell& cell, const RunCommandOptions
   if (!options.checkpoint_dir.empty()) {
     argv.insert(argv.end(), {"--checkpoint-dir", options.checkpoint_dir});
   }
+  if (options.stop_at)
+    argv.insert(argv.end(), {"--stop-at", fmt::format("{:.3f}", *options.stop_at)});
   return argv;
 }
 

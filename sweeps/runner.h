@@ -9,6 +9,7 @@
 
 #include <cstdio>
 #include <functional>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -31,6 +32,14 @@ struct RunnerOptions {
   std::FILE* progress = stderr;  // progress and summary; nullptr: silent
   int tty = -1;                  // 1: one updating line, 0: plain lines, -1: isatty(progress)
   double report_every_s = 30.0;  // period of the plain status lines (not on a TTY)
+  // with a deadline (unix seconds of `clock`), a cell starts only when `predict` (its wall
+  // seconds left) says it ends by then: the first pending cell in plan order that fits starts,
+  // the others wait, and those that never fit are "not started"; each finished cell's line
+  // gives its predicted and actual time. The children stop themselves at the deadline
+  // (RunCommandOptions::stop_at).
+  std::optional<double> deadline;
+  std::function<double(const Cell&)> predict;
+  std::function<double()> clock;  // default: core::WallClock
 };
 
 // What happened to one cell.
@@ -74,14 +83,15 @@ std::string LogFileName(const Cell& cell);
 
 // Where a cell's `qwr run` child writes.
 struct RunCommandOptions {
-  std::string qwr_binary;      // path of the qwr binary (e.g. /proc/self/exe resolved)
-  std::string db;              // --db
-  std::string sweep;           // --sweep: the sweep's name
-  std::string checkpoint_dir;  // --checkpoint-dir; empty: qwr's default
+  std::string qwr_binary;         // path of the qwr binary (e.g. /proc/self/exe resolved)
+  std::string db;                 // --db
+  std::string sweep;              // --sweep: the sweep's name
+  std::string checkpoint_dir;     // --checkpoint-dir; empty: qwr's default
+  std::optional<double> stop_at;  // --stop-at (unix seconds): the sweep's deadline
 };
 
 // The argv of `qwr run` for a cell: --algo, --env, --preset (when set), one --set k=v per
-// override, --seed, --steps, --db, --label, --sweep and --checkpoint-dir (when set).
+// override, --seed, --steps, --db, --label, --sweep, --checkpoint-dir and --stop-at (when set).
 std::vector<std::string> QwrRunCommand(const Cell& cell, const RunCommandOptions& options);
 
 // Runs the cells; returns when every cell finished or, after SIGINT/SIGTERM (forwarded to the

@@ -94,6 +94,7 @@ struct RunFlagText {
   std::string steps;  // empty: the preset's budget
   std::string eval_episodes = "10";
   std::string stale_lease_seconds = "120";
+  std::string stop_at;  // empty: no deadline
 };
 
 // the flags every command that trains takes
@@ -120,6 +121,9 @@ void AddRunFlags(CLI::App* sub, harness::RunOptions& o, RunFlagText& t) {
                 "train from scratch; stored results stay until the new attempt catches up, then "
                 "are replaced at once");
   sub->add_flag("--quiet", o.quiet, "no progress output");
+  sub->add_option("--stop-at", t.stop_at,
+                  "deadline in unix seconds: stop at the iteration boundary before an iteration "
+                  "predicted to end after it (exit 75, resumable); `qwr sweep --deadline` sets it");
   sub->add_option("--threads", o.threads,
                   "threads of the matrix products of this run (a run resumes only with its "
                   "own count; sweeps run one thread per cell)")
@@ -137,6 +141,7 @@ harness::RunOptions Finish(harness::RunOptions o, const RunFlagText& t) {
   o.eval_episodes =
       static_cast<int>(ParseIntFlag("--eval-episodes", t.eval_episodes, /*lo=*/1, /*hi=*/1000000));
   o.stale_lease_seconds = ParseSecondsFlag("--stale-lease-seconds", t.stale_lease_seconds);
+  if (!t.stop_at.empty()) o.stop_at = ParseSecondsFlag("--stop-at", t.stop_at);
   if (o.db_path.empty()) throw core::UsageError("--db must name a database file, got ''");
   return o;
 }

@@ -2,16 +2,23 @@
 // write a Slurm job array; qwr task: run one cell of a Slurm manifest into a shard database.
 #include <fmt/format.h>
 
+#include <ctime>
 #include <filesystem>
+#include <map>
 #include <memory>
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
 
+#include "core/clock.h"
 #include "core/error.h"
+#include "core/provenance.h"
 #include "core/serialize.h"
+#include "core/strings.h"
 #include "db/store.h"
 #include "harness/app/commands.h"
+#include "harness/cost.h"
 #include "harness/run.h"
 #include "sweeps/filter.h"
 #include "sweeps/plan.h"
@@ -54,23 +61,115 @@ std::string SelfPath() {
   return self.string();
 }
 
+std::string HostName() { return core::CollectProvenance().host; }
+
 std::string Absolute(const std::string& path) { return fs::absolute(path).lexically_normal(); }
 
-// run ids of the cells that are done in the database (status done, budget reached); the database
-// is only read, and an absent one has nothing done
-std::set<std::string> DoneRunIds(const std::string& db_path, const sweeps::Plan& plan) {
-  std::set<std::string> done;
-  if (!fs::exists(db_path)) return done;
-  db::StoreOptions options;
-  options.read_only = true;
-  db::Store store = db::Store::Open(db_path, options);
+// What the databases hold of each cell of a plan: the stored run (the furthest along when several
+// databases have it) and the database it is in. The databases are only read; absent ones hold
+// nothing.
+struct StoredCells {
+  std::map<std::string, std::pair<db::RunRecord, std::string>> runs;  // run id -> (run, db)
+
+  static StoredCells Read(const std::vector<std::string>& paths, const sweeps::Plan& plan) {
+    StoredCells out;
+    for (const std::string& path : paths) {
+      if (!fs::exists(path)) continue;
+      db::StoreOptions options;
+      options.read_only = true;
+      db::Store store = db::Store::Open(path, options);
+      for (const sweeps::Cell& c : plan.cells) {
+        std::optional<db::RunRecord> run = store.GetRun(c.run_id);
+        if (!run) continue;
+        auto it = out.runs.find(c.run_id);
+        const bool further = it == out.runs.end() || Done(*run, c) > Done(it->second.first, c) ||
+                             run->env_steps > it->second.first.env_steps;
+        if (further) out.runs[c.run_id] = {std::move(*run), path};
+      }
+    }
+    return out;
+  }
+
+  static bool Done(const db::RunRecord& run, const sweeps::Cell& c) {
+    return run.status == db::RunStatus::kDone && run.env_steps >= c.budget_steps;
+  }
+
+  const db::RunRecord* Find(const sweeps::Cell& c) const {
+    const auto it = runs.find(c.run_id);
+    return it == runs.end() ? nullptr : &it->second.first;
+  }
+
+  bool IsDone(const sweeps::Cell& c) const {
+    const db::RunRecord* run = Find(c);
+    return run != nullptr && Done(*run, c);
+  }
+};
+
+// a lease whose heartbeat is this recent belongs to a live trainer (qwr run's default
+// --stale-lease-seconds)
+constexpr double kLiveLeaseSeconds = 120;
+
+// "done", "running k/N", "partial k/N" or "todo", in the words of `qwr sweep --dry-run`
+std::string CellState(const StoredCells& stored, const sweeps::Cell& c, double now) {
+  const db::RunRecord* run = stored.Find(c);
+  if (run == nullptr) return "todo";
+  if (StoredCells::Done(*run, c)) return "done";
+  const int64_t total = harness::IterationsFor(c.settings, c.budget_steps);
+  const bool live = !run->lease_host.empty() && now - run->lease_heartbeat < kLiveLeaseSeconds;
+  if (live) return fmt::format("running {}/{}", run->iterations, total);
+  if (run->iterations > 0) return fmt::format("partial {}/{}", run->iterations, total);
+  return "todo";
+}
+
+// wall seconds a cell has left, by the cost model
+double SecondsLeft(const harness::CostModel& cost, const StoredCells& stored,
+                   const sweeps::Cell& c) {
+  const db::RunRecord* run = stored.Find(c);
+  const int64_t total = harness::IterationsFor(c.settings, c.budget_steps);
+  const int64_t done = run == nullptr ? 0 : std::min(run->iterations, total);
+  if (run != nullptr && StoredCells::Done(*run, c)) return 0;
+  return static_cast<double>(total - done) *
+         cost.PerIteration(c.label, c.env, c.algo, c.preset).seconds_per_iteration;
+}
+
+// the closing lines of a dry run: core-hours spent on these cells and left by the cost model,
+// the cost figures used, and when the running cells are expected to finish
+std::string CostSummary(const sweeps::Plan& plan, const StoredCells& stored,
+                        const harness::CostModel& cost, double now) {
+  double spent = 0, left = 0, running_until = 0;
+  std::map<std::pair<std::string, std::string>, std::pair<const sweeps::Cell*, int>> used;
   for (const sweeps::Cell& c : plan.cells) {
-    const auto run = store.GetRun(c.run_id);
-    if (run && run->status == db::RunStatus::kDone && run->env_steps >= c.budget_steps) {
-      done.insert(c.run_id);
+    if (const db::RunRecord* run = stored.Find(c)) spent += run->cpu_seconds;
+    const double seconds = SecondsLeft(cost, stored, c);
+    left += seconds;
+    if (seconds > 0) {
+      auto& u = used[{c.label, c.env}];
+      u.first = &c;
+      ++u.second;
+    }
+    if (CellState(stored, c, now).rfind("running", 0) == 0) {
+      running_until = std::max(running_until, now + seconds);
     }
   }
-  return done;
+  std::string out = fmt::format(
+      "core-hours: {:.2f} spent on these cells, about {:.2f} left (wall time of one job at this "
+      "machine's recent rates)\n",
+      spent / 3600, left / 3600);
+  for (const auto& [key, u] : used) {
+    const harness::CostEstimate e =
+        cost.PerIteration(key.first, key.second, u.first->algo, u.first->preset);
+    out += fmt::format("  {} on {}: {:.1f} s per iteration ({}), {} cell{} left\n",
+                       core::TerminalSafe(key.first), key.second, e.seconds_per_iteration, e.source,
+                       u.second, u.second == 1 ? "" : "s");
+  }
+  if (running_until > 0) {
+    const std::time_t t = static_cast<std::time_t>(running_until);
+    char when[32];
+    std::strftime(when, sizeof(when), "%Y-%m-%d %H:%M", std::localtime(&t));
+    out += fmt::format("the running cells are expected to finish by {} (in {:.1f} h)\n", when,
+                       (running_until - now) / 3600);
+  }
+  return out;
 }
 
 struct SweepFlags {
@@ -83,7 +182,9 @@ struct SweepFlags {
   std::string checkpoint_dir;
   std::string slurm_dir;
   sweeps::SlurmOptions slurm;
-  std::vector<std::string> only;  // --only key=v1,v2 (repeatable)
+  std::vector<std::string> only;     // --only key=v1,v2 (repeatable)
+  std::vector<std::string> done_in;  // --done-in DB (repeatable): cells done there are skipped
+  std::string deadline;              // --deadline DURATION (wall time from now)
 };
 
 int RunSweep(const SweepFlags& f) {
@@ -99,12 +200,24 @@ int RunSweep(const SweepFlags& f) {
                                        filters.empty() ? "" : " that pass every --only filter"));
   }
 
+  std::vector<std::string> databases = {f.db};
+  for (const std::string& d : f.done_in) {
+    if (!fs::exists(d)) throw core::UsageError(fmt::format("--done-in {}: no such database", d));
+    databases.push_back(d);
+  }
+  std::optional<double> deadline;
+  if (!f.deadline.empty())
+    deadline = core::WallClock() + core::ParseDuration("--deadline", f.deadline);
+  const harness::CostModel cost = harness::CostModel::FromDatabases(databases, HostName());
+
   if (f.dry_run) {
-    // nothing is written: the plan, and which cells the database already holds as done
+    // nothing is written: the plan, what the databases hold of each cell, and what is left
     if (!filters.empty()) fmt::print("only: {}\n", sweeps::DescribeFilters(filters));
-    const std::set<std::string> done = DoneRunIds(f.db, plan);
-    fmt::print("{}", sweeps::DescribePlan(
-                         plan, [&](const sweeps::Cell& c) { return done.count(c.run_id) > 0; }));
+    const StoredCells stored = StoredCells::Read(databases, plan);
+    const double now = core::WallClock();
+    fmt::print("{}", sweeps::DescribePlanStates(
+                         plan, [&](const sweeps::Cell& c) { return CellState(stored, c, now); }));
+    fmt::print("{}", CostSummary(plan, stored, cost, now));
     return 0;
   }
 
@@ -132,7 +245,7 @@ int RunSweep(const SweepFlags& f) {
     return 0;
   }
 
-  const std::set<std::string> done = DoneRunIds(f.db, plan);
+  const StoredCells stored = StoredCells::Read(databases, plan);
   sweeps::RunCommandOptions command;
   command.qwr_binary = SelfPath();
   command.db = Absolute(f.db);
@@ -144,7 +257,15 @@ int RunSweep(const SweepFlags& f) {
   options.retries = retries;
   options.log_dir = f.log_dir.empty() ? command.db + ".logs/" + plan.name : f.log_dir;
   options.command = [command](const sweeps::Cell& c) { return sweeps::QwrRunCommand(c, command); };
-  options.is_done = [&done](const sweeps::Cell& c) { return done.count(c.run_id) > 0; };
+  options.is_done = [&stored](const sweeps::Cell& c) { return stored.IsDone(c); };
+  if (deadline) {
+    command.stop_at = deadline;
+    options.command = [command](const sweeps::Cell& c) {
+      return sweeps::QwrRunCommand(c, command);
+    };
+    options.deadline = deadline;
+    options.predict = [&](const sweeps::Cell& c) { return SecondsLeft(cost, stored, c); };
+  }
   return sweeps::RunCells(plan.cells, options).ExitCode();
 }
 
@@ -163,6 +284,13 @@ void AddSweep(CLI::App& app) {
                   "keep the cells with key=value[,value...] (label, algo, preset, env, seed); "
                   "repeat for several keys, e.g. --only label=QWR-LSE,AWR-trax --only env=Hopper")
       ->allow_extra_args(false);
+  sub->add_option("--done-in", f->done_in,
+                  "another database (read-only) whose done cells count as done here, e.g. the "
+                  "committed results; repeatable");
+  sub->add_option("--deadline", f->deadline,
+                  "wall time from now (e.g. 45m, 2h, 1h30m): start only the cells predicted to "
+                  "end by then, and stop running ones at an iteration boundary when it comes "
+                  "(exit 75, resumable)");
   sub->add_option("--log-dir", f->log_dir, "per-cell logs (default: <db>.logs/<sweep>)");
   sub->add_option("--checkpoint-dir", f->checkpoint_dir,
                   "checkpoint folder of the cells (default: qwr run's)");

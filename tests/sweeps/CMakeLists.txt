@@ -22,3 +22,17 @@ add_test(NAME "sweeps: a sweep killed at random moments ends with the tables of 
 set_tests_properties(
   "sweeps: a sweep killed at random moments ends with the tables of an uninterrupted one"
   PROPERTIES TIMEOUT 240 LABELS sweeps)
+
+# issue 21: scripts/campaign.sh (start, a second start, stop, resume, status, merge into shards)
+# and `qwr sweep --deadline` on a toy sweep, the deadline's clock driven by the test
+add_test(NAME "sweeps: the campaign runs, stops, resumes and merges; a deadline stops a cell at an iteration boundary"
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/campaign_test.sh $<TARGET_FILE:qwr> ${PROJECT_SOURCE_DIR})
+set_tests_properties(
+  "sweeps: the campaign runs, stops, resumes and merges; a deadline stops a cell at an iteration boundary"
+  PROPERTIES TIMEOUT 300 LABELS sweeps)
+
+# issue 21: the run ids of every cell of every sweep file are pinned (tests/sweeps/run_ids.txt)
+add_test(NAME "sweeps: the run ids of every cell of every sweep in sweeps/ are the pinned ones"
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_ids_check.sh $<TARGET_FILE:qwr> ${PROJECT_SOURCE_DIR})
+set_tests_properties("sweeps: the run ids of every cell of every sweep in sweeps/ are the pinned ones"
+                     PROPERTIES TIMEOUT 120 LABELS sweeps)

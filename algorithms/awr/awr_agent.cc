@@ -13,10 +13,14 @@ namespace qwr::algorithms::awr {
 
 // --- ValueNetwork
 
-ValueNetwork::ValueNetwork(const nn::BodySpec& body, core::Rng& rng)
+ValueNetwork::ValueNetwork(const nn::BodySpec& body, double head_init, core::Rng& rng)
     : body_(body), head_(body_.out_size(), 1) {
   body_.Init(nn::InitScheme::kGlorotUniform, rng);
-  head_.Init(nn::InitScheme::kGlorotUniform, rng);
+  if (head_init > 0) {
+    head_.InitUniform(head_init, rng);  // trax Value's head_init_range (models/rl.py:110-120)
+  } else {
+    head_.Init(nn::InitScheme::kGlorotUniform, rng);  // xbpeng awr_agent.py:207-208
+  }
 }
 
 const Matf& ValueNetwork::Forward(const Eigen::Ref<const Matf>& obs) {
@@ -45,7 +49,7 @@ AwrAgent::AwrAgent(const AwrSettings& settings, const core::Spaces& spaces, uint
       rng_(core::Rng::Derive(seed, "agent")),
       normalizer_(spaces, ObsNormOf(settings)),
       actor_(PolicyOf(settings), spaces, init_rng_),
-      critic_(MakeBody(spaces.obs_shape, settings.hidden), init_rng_) {
+      critic_(MakeBody(spaces.obs_shape, settings.hidden), settings.value_head_init, init_rng_) {
   nn::ConfigureEigenForReproducibility();
   if (s_.policy_arch == PolicyArch::kTable) {
     if (!spaces.action.discrete() || s_.variant != Variant::kXbpeng) {
@@ -67,7 +71,8 @@ AwrAgent::AwrAgent(const AwrSettings& settings, const core::Spaces& spaces, uint
   if (s_.variant == Variant::kTrax) {
     // the target network starts as a copy of the critic (its own init draws are discarded)
     core::Rng unused(/*seed=*/0);
-    target_ = std::make_unique<ValueNetwork>(MakeBody(spaces.obs_shape, settings.hidden), unused);
+    target_ = std::make_unique<ValueNetwork>(MakeBody(spaces.obs_shape, settings.hidden),
+                                             settings.value_head_init, unused);
     nn::CopyParamValues(critic_.Params(), target_->Params());
     next_rows_.resize(b * t);
     lengths_.resize(b);

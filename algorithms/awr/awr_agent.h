@@ -24,7 +24,9 @@ namespace qwr::algorithms::awr {
 // std 1/(1-γ); we keep that scale fixed.
 class ValueNetwork {
  public:
-  ValueNetwork(const nn::BodySpec& body, core::Rng& rng);
+  // Glorot-uniform body; the head Glorot-uniform if head_init is 0, else U(±head_init), bias 0
+  // (the same number of draws either way)
+  ValueNetwork(const nn::BodySpec& body, double head_init, core::Rng& rng);
   // network units (1 × B)
   const Matf& Forward(const Eigen::Ref<const Matf>& obs);
   void Backward(const Eigen::Ref<const Matf>& obs, const Eigen::Ref<const Matf>& dv);

@@ -52,6 +52,10 @@ const core::ParamSpec<AwrSettings>& AwrSpec() {
         .Double("weight_clip", &S::weight_clip, 0, 1e12, "clip of the advantage weights")
         .Double("action_bound_penalty", &S::action_bound_penalty, 0, 1e6,
                 "weight of the penalty on Gaussian means outside the action bounds")
+        .Double("value_head_init", &S::value_head_init, 0, 1e3,
+                "value head weights ~ U(+-value_head_init), bias 0 (trax's head_init_range, "
+                "light_mujoco.gin:48); 0: Glorot-uniform (xbpeng awr_agent.py:207-208)")
+        .OmitDefault()
         .IntList("hidden", &S::hidden, 1, 1 << 14, "hidden layer sizes of actor and critic")
         .Int("normalizer_samples", &S::normalizer_samples, 0, 1 << 30,
              "observations fed to the running normalizer before it freezes");
@@ -69,7 +73,9 @@ const std::vector<core::Preset>& AwrPresets() {
   };
   // xbpeng's data handling in every environment: box-normalized actions (rl_agent.py:214-228)
   // and minibatches over shuffled epochs (awr_agent.py:255-316)
-  // QWR's paper budget and machinery (light_mujoco.gin), shared by `trax` and `matched`
+  // QWR's paper budget and machinery (light_mujoco.gin), shared by `trax` and `matched`: no
+  // bound penalty (QWR and trax's AWR have none) and the value head at U(±1e-6)
+  // (light_mujoco.gin:48, as QWR's Q head)
   const core::Overrides paper_machinery = {{"steps_per_iteration", "1000"},
                                            {"critic_steps", "3000"},
                                            {"actor_steps", "3000"},
@@ -80,7 +86,9 @@ const std::vector<core::Preset>& AwrPresets() {
                                            {"actor_lr", "1e-4"},
                                            {"grad_clip", "50"},
                                            {"hidden", "256,256"},
-                                           {"policy_std", "0.4"}};
+                                           {"policy_std", "0.4"},
+                                           {"action_bound_penalty", "0"},
+                                           {"value_head_init", "1e-6"}};
   const core::Overrides peng_all = {{"normalize_actions", "true"}, {"shuffled_epochs", "true"}};
   static const std::vector<core::Preset> presets = {
       {"peng",
@@ -98,10 +106,9 @@ const std::vector<core::Preset>& AwrPresets() {
        "1000 steps per iteration, the last 50 iterations, 3000 critic / 3000 actor steps, "
        "1+3-step TD(0.95) slices with a target network synced every 100 critic steps, "
        "advantages normalized per batch, beta 1, w_max 20, Adam 5e-4/1e-4 with clip 50, 2x256, "
-       "std 0.4, no bound penalty",
+       "std 0.4, value head U(+-1e-6), no bound penalty",
        Join(paper_machinery, {{"variant", "trax"},
                               {"replay_iterations", "50"},
-                              {"action_bound_penalty", "0"},
                               {"margin", "3"},
                               {"update_frequency", "100"}}),
        {{"minatar", {{"hidden", "128"}}}},
@@ -109,14 +116,15 @@ const std::vector<core::Preset>& AwrPresets() {
       {"matched",
        "AWR in xbpeng's form (whole-buffer returns) with QWR's paper budget and machinery: 2x256 "
        "networks, Adam 5e-4/1e-4 with clip 50, batch 256, 1000 steps and 3000 critic / 3000 "
-       "actor steps per iteration, 50K replay, std 0.4; departs from xbpeng in the optimizer, "
-       "budget and sizes, so that only the critic's targets differ from QWR",
+       "actor steps per iteration, 50K replay, std 0.4, value head U(+-1e-6), no bound penalty; "
+       "departs from xbpeng in the optimizer, budget, sizes, head and penalty, so that only the "
+       "critic and its targets differ from QWR",
        Join(paper_machinery, {{"replay_steps", "50000"}}),
        {{"minatar", {{"hidden", "128"}}}},
        /*budget_steps=*/100000},
       {"quick",
        "matched at a test and demo budget: 10 iterations of 1000 steps, 300 critic and 300 "
-       "actor steps, 2x64 networks, batch 64",
+       "actor steps, 2x64 networks, batch 64, value head U(+-1e-6), no bound penalty",
        {{"steps_per_iteration", "1000"},
         {"replay_steps", "50000"},
         {"critic_steps", "300"},
@@ -128,7 +136,9 @@ const std::vector<core::Preset>& AwrPresets() {
         {"actor_lr", "1e-3"},
         {"grad_clip", "50"},
         {"hidden", "64,64"},
-        {"policy_std", "0.4"}},
+        {"policy_std", "0.4"},
+        {"action_bound_penalty", "0"},
+        {"value_head_init", "1e-6"}},
        {{"minatar", {{"hidden", "64"}}}, {"toy", {{"steps_per_iteration", "500"}}}},
        /*budget_steps=*/10000},
   };

@@ -46,6 +46,7 @@ struct AwrSettings {
   double beta = 1.0;                      // temperature on normalized advantages
   double weight_clip = 20;                // clip of the advantage weights
   double action_bound_penalty = 10;       // weight of the penalty on Gaussian means outside the box
+  double value_head_init = 0;             // value head U(±this); 0: Glorot-uniform (xbpeng)
   std::vector<int> hidden = {128, 64};    // hidden layers of the actor and critic
   int normalizer_samples = 300000;        // observations fed to the running normalizer, then frozen
   ObsNorm obs_normalizer = ObsNorm::kAuto;  // running for vectors, none for images (MinAtar)

@@ -324,10 +324,55 @@ TEST_CASE("The presets follow their references' settings") {
   const std::string matched =
       algorithms::Resolve("awr", "matched", "Hopper", "mujoco", {}).settings;
   CHECK(matched.find("normalize_actions") == std::string::npos);
+  // trax's value head U(±1e-6) (light_mujoco.gin:48) and QWR's absent bound penalty in trax,
+  // matched and its test-budget twin quick; peng keeps xbpeng's Glorot head (awr_agent.py:207)
+  // and penalty 10 (awr_agent.py:70)
+  for (const char* preset : {"trax", "matched", "quick"}) {
+    INFO(preset);
+    const std::string text = algorithms::Resolve("awr", preset, "Hopper", "mujoco", {}).settings;
+    CHECK(text.find("value_head_init=1e-06\n") != std::string::npos);
+    CHECK(text.find("action_bound_penalty=0\n") != std::string::npos);
+  }
+  CHECK(peng.find("value_head_init") == std::string::npos);
+  CHECK(peng.find("action_bound_penalty=10\n") != std::string::npos);
   // trax's action injection on MinAtar is 256 wide (inject_actions_dim)
   const std::string minatar =
       algorithms::Resolve("qwr", "paper", "Breakout", "minatar", {}).settings;
   CHECK(minatar.find("inject_width=256\n") != std::string::npos);
+}
+
+TEST_CASE("Every preset's run ids are pinned") {
+  // seed 0; a new parameter must leave these as they are (OmitDefault), and a preset change that
+  // moves one updates it here on purpose. AWR trax, matched and quick moved with issue 22's value
+  // head and bound penalty (from 9e682595b2d1c9f1, e0f1fd1aee309ee2, 3dcc307bd330378a on Hopper).
+  const std::vector<std::tuple<std::string, std::string, std::string, std::string>> pinned = {
+      {"qwr", "paper", "Hopper", "5b325ce8844985e5"},
+      {"qwr", "paper", "Breakout", "356414a6229ca650"},
+      {"qwr", "quick", "Hopper", "3b31aaacbd51ad16"},
+      {"qwr", "quick", "Breakout", "a94524aa71143e26"},
+      {"qwr", "quick", "ChainContinuous", "22b8c1a269d5ab4a"},
+      {"awr", "peng", "Hopper", "479b5f5c7bab0cb8"},
+      {"awr", "peng", "Breakout", "45a17aba171e23a4"},
+      {"awr", "trax", "Hopper", "e28ec2252effae39"},
+      {"awr", "trax", "Breakout", "f88e6cf646e9283b"},
+      {"awr", "matched", "Hopper", "f2daf395dab5603e"},
+      {"awr", "matched", "Breakout", "42c151b74e468f42"},
+      {"awr", "quick", "Hopper", "708137e8d6bafae8"},
+      {"awr", "quick", "Breakout", "f4abb95f5855d4f4"},
+      {"awr", "quick", "ChainContinuous", "9e52cc299aedca38"},
+      {"random", "paper", "Hopper", "47fe970da52133fe"},
+      {"random", "paper", "Breakout", "3fbc1a6e1444d088"},
+      {"sac", "cleanrl", "Hopper", "c8dea14d5ee12c56"},
+      {"sac", "quick", "Hopper", "f581e83866474e49"},
+      {"ppo", "cleanrl", "Hopper", "bd93b79b8f269fa7"},
+      {"ppo", "quick", "Hopper", "9a6ca6843a563670"},
+  };
+  for (const auto& [algo, preset, env, run_id] : pinned) {
+    INFO(algo << " " << preset << " " << env);
+    const std::string suite = envs::MakeEnv(env)->spec().suite;
+    const auto config = algorithms::Resolve(algo, preset, env, suite, {});
+    CHECK(core::RunId(algo, config.settings, env, 0) == run_id);
+  }
 }
 
 TEST_CASE("New parameters at their defaults leave the canonical settings and run ids as before") {

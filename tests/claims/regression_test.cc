@@ -83,7 +83,8 @@ std::string Key(const Case& c) { return c.algo + "/" + c.preset + "/" + c.env; }
 using Table = std::map<std::string, Outcome>;
 const std::map<std::string, Table>& Pinned() {
   static const std::map<std::string, Table> pinned = {
-      // generated at commit 3025940 (the reference-fidelity changes of docs/references.md)
+      // generated at commit 3025940 (the reference-fidelity changes of docs/references.md);
+      // awr/quick and awr/trax again with their presets' value head and bound penalty (issue 22)
       {"eigen/-march=x86-64-v3",
        {
            // eval 39.094286734002033 26.752401705523969, train 105.96438167519014
@@ -92,12 +93,12 @@ const std::map<std::string, Table>& Pinned() {
             {{0x40438c1196737e21u, 0x403ac09d65eeae19u},
              {0x405a7db86deaf36au, 0x405ce5f12c0af978u},
              0x4f397b5876597421u}},
-           // eval 24.235162535095281 17.096914547908177, train 105.96438167519014
-           // 122.51601813460675
+           // eval 253.14009240734683 103.04113347110626, train 105.96438167519014
+           // 128.27094815037842
            {"awr/quick/Hopper",
-            {{0x40383c339ca57a8bu, 0x403118cf644dc5b2u},
-             {0x405a7db86deaf36au, 0x405ea10670ed11dau},
-             0xc78ca4c789240d98u}},
+            {{0x406fa47ba3127f1fu, 0x4059c2a1ee484b08u},
+             {0x405a7db86deaf36au, 0x406008ab9b74992fu},
+             0x6e298a60c48e6ed1u}},
            // eval 10.458760059420547 9.5266765227620969, train 75.151109150289244
            // 126.62893067424284
            {"random/quick/Hopper",
@@ -109,11 +110,11 @@ const std::map<std::string, Table>& Pinned() {
             {{0x0000000000000000u, 0x0000000000000000u},
              {0x401c000000000000u, 0x4022000000000000u},
              0x44a21f097a082fd1u}},
-           // eval 0 0, train 7 6
+           // eval 0 0, train 7 4
            {"awr/quick/Breakout",
             {{0x0000000000000000u, 0x0000000000000000u},
-             {0x401c000000000000u, 0x4018000000000000u},
-             0xe1c3e83fe425b16au}},
+             {0x401c000000000000u, 0x4010000000000000u},
+             0x4bcefaa2d04936f9u}},
            // eval 1 1.5, train 7 7
            {"random/quick/Breakout",
             {{0x3ff0000000000000u, 0x3ff8000000000000u},
@@ -124,11 +125,11 @@ const std::map<std::string, Table>& Pinned() {
             {{0x0000000000000000u, 0x0000000000000000u},
              {0x0000000000000000u, 0x0000000000000000u},
              0x58440faf49f95a3bu}},
-           // eval 1 1, train 0 0
+           // eval 0 0, train 0 0
            {"awr/quick/ChainContinuous",
-            {{0x3ff0000000000000u, 0x3ff0000000000000u},
+            {{0x0000000000000000u, 0x0000000000000000u},
              {0x0000000000000000u, 0x0000000000000000u},
-             0xc269c9b2f6dbbbbbu}},
+             0xd7eaae984ccc4e76u}},
            // eval 0 0, train 0 0
            {"random/quick/ChainContinuous",
             {{0x0000000000000000u, 0x0000000000000000u},
@@ -140,15 +141,14 @@ const std::map<std::string, Table>& Pinned() {
             {{0x40543c680c01148cu, 0x4052d7d017fad72au},
              {0x405a7db86deaf36au, 0x406b752a6bad94aeu},
              0xce62ab95964c548du}},
-           // eval 51.562934412528335 44.948020402205302, train 105.96438167519014
-           // 125.92698798863564
+           // eval 76.056036070504533 80.18624080103487, train 105.96438167519014 132.50986740569994
            {"awr/trax/Hopper",
-            {{0x4049c80e3c1dcd14u, 0x40467958bb87b4ceu},
-             {0x405a7db86deaf36au, 0x405f7b53c56dbe65u},
-             0xcdda9845aa7b01c1u}},
+            {{0x4053039618508da7u, 0x40540beb5e89680au},
+             {0x405a7db86deaf36au, 0x40609050d57318e2u},
+             0xc2395a30dffe4699u}},
        }},
       // the default build's libxsmm path (kernels chosen by libxsmm for this CPU), generated
-      // after the GEMM backend landed
+      // after the GEMM backend landed; awr/quick and awr/trax again as above
       {"libxsmm/cpx",
        {
            // eval 39.094286752886156 26.752401210521505, train 105.96438167519014
@@ -157,12 +157,12 @@ const std::map<std::string, Table>& Pinned() {
             {{0x40438c11969c0bc9u, 0x403ac09d5da0a922u},
              {0x405a7db86deaf36au, 0x405ce5f12b8794bbu},
              0x724c8e7308d3c264u}},
-           // eval 24.235162743157257 17.096914974731966, train 105.96438167519014
-           // 122.51601902773949
+           // eval 253.14010224701252 103.04113117668811, train 105.96438167519014
+           // 128.27094795058989
            {"awr/quick/Hopper",
-            {{0x40383c33a023191bu, 0x403118cf6b76f76au},
-             {0x405a7db86deaf36au, 0x405ea10674ac104fu},
-             0x824f7b1952c478ddu}},
+            {{0x406fa47bb7b5207au, 0x4059c2a1e4a8ae2cu},
+             {0x405a7db86deaf36au, 0x406008ab9b095675u},
+             0xd6f2e94c8cd2b015u}},
            // eval 10.458760059420547 9.5266765227620969, train 75.151109150289244
            // 126.62893067424284
            {"random/quick/Hopper",
@@ -174,11 +174,11 @@ const std::map<std::string, Table>& Pinned() {
             {{0x0000000000000000u, 0x0000000000000000u},
              {0x401c000000000000u, 0x4022000000000000u},
              0xe6b88fd45b8e14acu}},
-           // eval 0 0, train 7 6
+           // eval 0 0, train 7 4
            {"awr/quick/Breakout",
             {{0x0000000000000000u, 0x0000000000000000u},
-             {0x401c000000000000u, 0x4018000000000000u},
-             0xa956b93e54ffbb94u}},
+             {0x401c000000000000u, 0x4010000000000000u},
+             0xddfa6419304eab46u}},
            // eval 1 1.5, train 7 7
            {"random/quick/Breakout",
             {{0x3ff0000000000000u, 0x3ff8000000000000u},
@@ -189,11 +189,11 @@ const std::map<std::string, Table>& Pinned() {
             {{0x0000000000000000u, 0x0000000000000000u},
              {0x0000000000000000u, 0x0000000000000000u},
              0x173d4aa7973e6e6bu}},
-           // eval 1 1, train 0 0
+           // eval 0 0, train 0 0
            {"awr/quick/ChainContinuous",
-            {{0x3ff0000000000000u, 0x3ff0000000000000u},
+            {{0x0000000000000000u, 0x0000000000000000u},
              {0x0000000000000000u, 0x0000000000000000u},
-             0xc269c9b2f6dbbbbbu}},
+             0xd7eaae984ccc4e76u}},
            // eval 0 0, train 0 0
            {"random/quick/ChainContinuous",
             {{0x0000000000000000u, 0x0000000000000000u},
@@ -205,12 +205,12 @@ const std::map<std::string, Table>& Pinned() {
             {{0x40543c680c01148cu, 0x4052d7d017fad72au},
              {0x405a7db86deaf36au, 0x406b752a6bad94aeu},
              0x97c2d9e003b8d4c8u}},
-           // eval 51.562934352266439 44.948020302681222, train 105.96438167519014
-           // 125.92698790241613
+           // eval 76.056035505661256 80.186240671372062, train 105.96438167519014
+           // 132.50986718816117
            {"awr/trax/Hopper",
-            {{0x4049c80e3b9c63c0u, 0x40467958bab1faddu},
-             {0x405a7db86deaf36au, 0x405f7b53c5112a8eu},
-             0xc8369844f7b1dc73u}},
+            {{0x4053039615f20eb7u, 0x40540beb5dfe2e99u},
+             {0x405a7db86deaf36au, 0x40609050d4fe4e95u},
+             0x59d0c2ec483b3b90u}},
        }},
   };
   return pinned;

@@ -775,7 +775,8 @@ TEST_CASE("A diverging run stops as diverged naming the iteration and keeps the 
   TempDir dir;
   const std::string db = dir / "diverge.sqlite";
   // plain SGD with momentum 0.999 and step size 0.2, no gradient clip: the losses blow up within
-  // a few iterations (step size 1 already in the first)
+  // a few iterations (step size 1 already in the first); with quick's Glorot value head and bound
+  // penalty 10 of before issue 22, i.e. the very run this test pinned then
   const std::vector<std::string> args = {"run",
                                          "--algo",
                                          "awr",
@@ -797,6 +798,10 @@ TEST_CASE("A diverging run stops as diverged naming the iteration and keeps the 
                                          "critic_steps=30",
                                          "--set",
                                          "actor_steps=30",
+                                         "--set",
+                                         "value_head_init=0",
+                                         "--set",
+                                         "action_bound_penalty=10",
                                          "--seed",
                                          "1",
                                          "--steps",
@@ -810,9 +815,10 @@ TEST_CASE("A diverging run stops as diverged naming the iteration and keeps the 
   options.algo = "awr";
   options.env = "PointMass";
   options.preset = "quick";
-  options.overrides = {{"optimizer", "sgd"},  {"actor_lr", "0.2"}, {"critic_lr", "0.2"},
-                       {"momentum", "0.999"}, {"grad_clip", "0"},  {"critic_steps", "30"},
-                       {"actor_steps", "30"}};
+  options.overrides = {
+      {"optimizer", "sgd"},  {"actor_lr", "0.2"},      {"critic_lr", "0.2"},
+      {"momentum", "0.999"}, {"grad_clip", "0"},       {"critic_steps", "30"},
+      {"actor_steps", "30"}, {"value_head_init", "0"}, {"action_bound_penalty", "10"}};
   options.seed = 1;
   const std::string run_id = ResolveRun(options).run_id;
 

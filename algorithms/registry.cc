@@ -85,6 +85,18 @@ const Entry& Find(const std::string& name) {
   core::ThrowUnknown("algorithm", name, AlgoNames());
 }
 
+// an entry's presets and, last, the declared defaults that every algorithm has
+std::vector<core::Preset> PresetsOf(const Entry& e) {
+  std::vector<core::Preset> presets = *e.presets;
+  presets.push_back({std::string(core::kDefaultsPreset),
+                     "no preset values: every parameter at its declared default (the defaults "
+                     "column below); what a sweep entry without a preset runs",
+                     {},
+                     {},
+                     /*budget_steps=*/100000});
+  return presets;
+}
+
 }  // namespace
 
 std::vector<std::string> AlgoNames() {
@@ -100,15 +112,16 @@ AlgoDescription DescribeAlgo(const std::string& name) {
     info.doc += " [experiment loop]";
     params.push_back(std::move(info));
   }
-  return {e.name, e.doc, std::move(params), *e.presets, e.box_actions, e.discrete_actions};
+  return {e.name, e.doc, std::move(params), PresetsOf(e), e.box_actions, e.discrete_actions};
 }
 
 AlgoConfig Resolve(const std::string& algo, const std::string& preset, const std::string& env,
                    const std::string& suite, const core::Overrides& overrides) {
   const Entry& e = Find(algo);
+  const std::vector<core::Preset> presets = PresetsOf(e);
   const core::Preset* found = nullptr;
   std::vector<std::string> names;
-  for (const auto& p : *e.presets) {
+  for (const auto& p : presets) {
     names.push_back(p.name);
     if (p.name == preset) found = &p;
   }

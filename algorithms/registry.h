@@ -19,6 +19,7 @@ struct AlgoDescription {
   std::string name;
   std::string doc;
   std::vector<core::ParamInfo> params;
+  // the algorithm's own presets, then core::kDefaultsPreset (the declared defaults)
   std::vector<core::Preset> presets;
   // the action spaces the algorithm is defined for (MakeAgent refuses the others)
   bool box_actions = true, discrete_actions = true;

@@ -40,6 +40,10 @@ struct ParamInfo {
   std::string doc;
 };
 
+// The preset every algorithm has besides its own (algorithms/registry.h): no values, every
+// parameter at its declared default. A sweep entry without a preset (or with "") names it.
+inline constexpr std::string_view kDefaultsPreset = "defaults";
+
 // A named set of overrides, optionally with extra values per environment or suite.
 struct Preset {
   std::string name;

@@ -21,6 +21,7 @@
 
 #include "core/error.h"
 #include "core/interrupt.h"
+#include "core/params.h"
 #include "core/strings.h"
 
 namespace qwr::sweeps {
@@ -462,7 +463,10 @@ std::string LogFileName(const Cell& cell) {
 std::vector<std::string> QwrRunCommand(const Cell& cell, const RunCommandOptions& options) {
   std::vector<std::string> argv = {options.qwr_binary, "run",   "--algo",
                                    cell.algo,          "--env", cell.env};
-  if (!cell.preset.empty()) argv.insert(argv.end(), {"--preset", cell.preset});
+  // an empty preset (a hand-made cell) is the declared defaults, as in a sweep file, never
+  // qwr run's own default
+  const std::string preset = cell.preset.empty() ? std::string(core::kDefaultsPreset) : cell.preset;
+  argv.insert(argv.end(), {"--preset", preset});
   for (const auto& [k, v] : cell.overrides) argv.insert(argv.end(), {"--set", k + "=" + v});
   argv.insert(argv.end(),
               {"--seed", std::to_string(cell.seed), "--steps", std::to_string(cell.budget_steps),

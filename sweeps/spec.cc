@@ -205,6 +205,8 @@ Entry ParseEntry(const Context& ctx, const toml::table& table, const Defaults& d
   if (const toml::node* n = table.get("preset")) {
     e.preset = GetString(ctx, *n, "preset", /*allow_empty=*/true);
   }
+  // no preset is the declared defaults, which every algorithm has under this name
+  if (e.preset.empty()) e.preset = core::kDefaultsPreset;
 
   // overrides: toml++ tables iterate in key order, which keeps the order stable
   if (const toml::node* n = table.get("overrides")) {

@@ -10,7 +10,8 @@
 //   [[entry]]
 //   label = "QWR-LSE"                   # display label (required, unique)
 //   algo = "qwr"                        # algorithm name (required)
-//   preset = "quick"                    # optional; "" = the algorithm's defaults
+//   preset = "quick"                    # optional; omitted or "" = "defaults", the preset
+//                                       # every algorithm has: its declared defaults
 //   envs = [...], seeds = ..., budget = ...   # optional per-entry replacements
 //   [entry.overrides]                   # optional; key = string | integer | float | bool | [ints]
 //   aggregate = "lse"
@@ -42,7 +43,7 @@ struct GridAxis {
 struct Entry {
   std::string label;
   std::string algo;
-  std::string preset;          // empty: the algorithm's defaults
+  std::string preset;          // never empty: core::kDefaultsPreset if the file names none
   core::Overrides overrides;   // in key order, values as text
   std::vector<GridAxis> grid;  // in key order; empty when the entry has no grid
   std::vector<std::string> envs;

@@ -24,13 +24,14 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// the options `qwr run` would get for a cell; an empty preset means qwr run's own default
+// the options `qwr run` would get for a cell (sweeps::QwrRunCommand): an empty preset is the
+// declared defaults
 harness::RunOptions CellRunOptions(const std::string& algo, const std::string& preset,
                                    const core::Overrides& overrides, const std::string& env,
                                    uint64_t seed) {
   harness::RunOptions o;
   o.algo = algo;
-  if (!preset.empty()) o.preset = preset;
+  o.preset = preset.empty() ? std::string(core::kDefaultsPreset) : preset;
   o.overrides = overrides;
   o.env = env;
   o.seed = seed;

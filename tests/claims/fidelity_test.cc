@@ -341,6 +341,34 @@ TEST_CASE("The presets follow their references' settings") {
   CHECK(minatar.find("inject_width=256\n") != std::string::npos);
 }
 
+TEST_CASE("Every algorithm has a defaults preset: its declared defaults, on every suite") {
+  for (const std::string& algo : algorithms::AlgoNames()) {
+    INFO(algo);
+    const auto presets = algorithms::DescribeAlgo(algo).presets;
+    REQUIRE_FALSE(presets.empty());
+    CHECK(presets.back().name == core::kDefaultsPreset);
+    CHECK(presets.back().values.empty());
+    CHECK(presets.back().per_env.empty());
+    CHECK_NOTHROW(algorithms::Resolve(algo, "defaults", "Hopper", "mujoco", {}));
+  }
+  // AWR's defaults are xbpeng's default column (settings.h), not any preset's values
+  const std::string awr = algorithms::Resolve("awr", "defaults", "Hopper", "mujoco", {}).settings;
+  for (const char* line : {"steps_per_iteration=2048\n", "critic_lr=0.01\n", "optimizer=sgd\n",
+                           "action_bound_penalty=10\n"}) {
+    CHECK(awr.find(line) != std::string::npos);
+  }
+  // QWR's defaults on MinAtar are not `paper` there (no MinAtar overrides)
+  CHECK(algorithms::Resolve("qwr", "defaults", "Breakout", "minatar", {}).settings !=
+        algorithms::Resolve("qwr", "paper", "Breakout", "minatar", {}).settings);
+  // an unknown preset lists it among the valid ones
+  try {
+    algorithms::Resolve("awr", "paper", "Hopper", "mujoco", {});
+    FAIL("awr has no paper preset");
+  } catch (const core::UsageError& e) {
+    CHECK_THAT(e.what(), Catch::Contains("defaults"));
+  }
+}
+
 TEST_CASE("Every preset's run ids are pinned") {
   // seed 0; a new parameter must leave these as they are (OmitDefault), and a preset change that
   // moves one updates it here on purpose. AWR trax, matched and quick moved with issue 22's value

@@ -22,3 +22,9 @@ add_test(NAME "sweeps: a sweep killed at random moments ends with the tables of 
 set_tests_properties(
   "sweeps: a sweep killed at random moments ends with the tables of an uninterrupted one"
   PROPERTIES TIMEOUT 240 LABELS sweeps)
+
+# issue 22: an entry without a preset runs the algorithm's declared defaults, end to end
+add_test(NAME "sweeps: an entry without a preset runs the algorithm's declared defaults"
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/default_preset.sh $<TARGET_FILE:qwr>)
+set_tests_properties("sweeps: an entry without a preset runs the algorithm's declared defaults"
+                     PROPERTIES TIMEOUT 120 LABELS sweeps)

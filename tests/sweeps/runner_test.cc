@@ -344,9 +344,12 @@ TEST_CASE("A cell becomes a qwr run command line with its overrides as --set fla
                                              "--checkpoint-dir",
                                              "ck"};
   CHECK(QwrRunCommand(c, {"/bin/qwr", "r.sqlite", "quick", "ck"}) == expected);
+  // an empty preset is the declared defaults, never qwr run's own default preset (issue 22)
   c.preset.clear();
   const auto no_preset = QwrRunCommand(c, {"/bin/qwr", "r.sqlite", "quick", ""});
-  CHECK(std::find(no_preset.begin(), no_preset.end(), "--preset") == no_preset.end());
+  const auto flag = std::find(no_preset.begin(), no_preset.end(), "--preset");
+  REQUIRE(flag != no_preset.end());
+  CHECK(*(flag + 1) == "defaults");
   CHECK(no_preset.back() == "quick");
 }
 

@@ -61,11 +61,25 @@ TEST_CASE("A sweep file parses into entries with sweep-level envs, seeds and bud
   CHECK(q.budget_steps == 1000);
   CHECK(q.where == "t.toml:5:1");
   const Entry& r = spec.entries[1];
-  CHECK(r.preset.empty());
+  CHECK(r.preset == "defaults");  // no preset key: the declared defaults
   CHECK(r.overrides.empty());
   CHECK(r.seeds == std::vector<uint64_t>{4, 7});
   CHECK(r.budget_steps == 50);
   CHECK(r.envs == std::vector<std::string>{"C"});
+}
+
+TEST_CASE("An entry without a preset, or with preset = \"\", names the defaults preset") {
+  // spec.h promises the algorithm's declared defaults, which every algorithm has as `defaults`
+  // (algorithms/registry.h), so that the plan, the run commands and the manifests all name it
+  const Spec spec = ParseSpec(std::string(kHead) +
+                                  "[[entry]]\nlabel = \"a\"\nalgo = \"awr\"\n"
+                                  "[[entry]]\nlabel = \"b\"\nalgo = \"awr\"\npreset = \"\"\n"
+                                  "[[entry]]\nlabel = \"c\"\nalgo = \"awr\"\npreset = \"trax\"\n",
+                              "t.toml");
+  REQUIRE(spec.entries.size() == 3);
+  CHECK(spec.entries[0].preset == core::kDefaultsPreset);
+  CHECK(spec.entries[1].preset == core::kDefaultsPreset);
+  CHECK(spec.entries[2].preset == "trax");
 }
 
 TEST_CASE("A TOML syntax error reports file, line and column") {

@@ -276,6 +276,21 @@ std::vector<double> Scores(const Runs& runs, std::optional<int64_t> step) {
   return out;
 }
 
+// the training-episode scores of `runs` at `step` (each run's budget when unset), and the
+// number of episodes behind them
+std::pair<std::vector<double>, int64_t> TrainingScores(const Runs& runs,
+                                                       std::optional<int64_t> step) {
+  std::vector<double> scores;
+  int64_t episodes = 0;
+  for (const RunRecord* r : runs) {
+    if (auto s = TrainingScoreAt(*r, step ? *step : r->budget)) {
+      scores.push_back(s->mean);
+      episodes += s->episodes;
+    }
+  }
+  return {scores, episodes};
+}
+
 std::string Lower(std::string s) {
   for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return s;
@@ -364,13 +379,16 @@ class Builder {
     doc_.Paragraph(fmt::format(
         "Only runs with status done enter the statistics; all others are counted and listed in "
         "the provenance section. A run's score at step S is the mean return of its last "
-        "evaluation at or before S; at the budget, each run's own budget is used. Confidence "
+        "evaluation at or before S; at the budget, each run's own budget is used. A second "
+        "score, in final_scores.csv (train_*) and runs.csv (train_score, train_episodes), is "
+        "CleanRL's: the mean return of the run's training episodes whose last step lies in "
+        "(S - {}, S], with their count. Confidence "
         "intervals are {} percentile bootstrap intervals; bootstrap seed {}, {} replicates for "
         "aggregates, {} for performance profiles and probability of improvement, {} for "
         "per-environment means, differences and curve bands. Quantiles use linear "
         "interpolation (numpy's default); std uses n - 1.",
-        Ci(options_.confidence), options_.bootstrap_seed, options_.aggregate_reps,
-        options_.profile_reps, options_.comparison_reps));
+        kTrainingScoreWindow, Ci(options_.confidence), options_.bootstrap_seed,
+        options_.aggregate_reps, options_.profile_reps, options_.comparison_reps));
   }
 
   // the reference algorithm name of a label
@@ -392,7 +410,11 @@ class Builder {
           "suite", "env",         "label",        "step",
           "n",     "mean ± std",  "median [IQR]", "mean " + Ci(options_.confidence) + " CI",
           "paper", "paper steps", "ours − paper", "paper in our CI"};
-      t.csv_extra_columns = {"std", "q25", "q75", "ci_lo", "ci_hi", "paper_spread", "paper_source"};
+      // then the training-episode score (kTrainingScoreWindow): the mean and std over runs of
+      // each run's mean, the runs that have one, and the episodes behind them
+      t.csv_extra_columns = {"std",       "q25",          "q75",           "ci_lo",
+                             "ci_hi",     "paper_spread", "paper_source",  "train_mean",
+                             "train_std", "train_runs",   "train_episodes"};
       for (const std::string& env : Ordered(in_suite, [](const RunRecord& r) { return r.env; })) {
         const Runs in_env = Filter(in_suite, [&](const RunRecord& r) { return r.env == env; });
         for (const std::string& label : Ordered(in_env, LabelOf)) {
@@ -442,9 +464,16 @@ class Builder {
             for (int k = 0; k < 4; ++k) row.push_back(Txt(k == 0 ? "—" : ""));
           }
           t.rows.push_back(std::move(row));
+          const auto [train, train_episodes] = TrainingScores(group, step);
+          const auto number = [&](double v) {
+            return train.empty() ? std::string() : fmt::format("{:.10g}", v);
+          };
           t.csv_extra.push_back({fmt::format("{:.10g}", sd), fmt::format("{:.10g}", q25),
                                  fmt::format("{:.10g}", q75), fmt::format("{:.10g}", ci.lo),
-                                 fmt::format("{:.10g}", ci.hi), spread, source});
+                                 fmt::format("{:.10g}", ci.hi), spread, source,
+                                 number(train.empty() ? 0 : Mean(train)),
+                                 number(train.size() > 1 ? StdDev(train) : 0),
+                                 std::to_string(train.size()), std::to_string(train_episodes)});
         }
       }
       doc_.AddTable(t);
@@ -1221,16 +1250,18 @@ class Builder {
     doc_.RawCsv("settings", settings_csv);
 
     // every run, one line each
-    std::string runs_csv =
-        CsvLine({"run_id", "algo", "label", "preset", "env", "suite", "seed", "status", "budget",
-                 "final_score", "wall_seconds", "cpu_seconds", "message"});
+    std::string runs_csv = CsvLine({"run_id", "algo", "label", "preset", "env", "suite", "seed",
+                                    "status", "budget", "final_score", "wall_seconds",
+                                    "cpu_seconds", "message", "train_score", "train_episodes"});
     for (const RunRecord* r : all_) {
       const auto s = ScoreAt(*r, r->budget);
-      runs_csv +=
-          CsvLine({r->run_id, r->algo, LabelOf(*r), r->preset, r->env, r->suite,
-                   std::to_string(r->seed), r->status, std::to_string(r->budget),
-                   s ? fmt::format("{:.10g}", *s) : "", fmt::format("{:.10g}", r->wall_seconds),
-                   fmt::format("{:.10g}", r->cpu_seconds), r->message});
+      const auto train = TrainingScoreAt(*r, r->budget);
+      runs_csv += CsvLine(
+          {r->run_id, r->algo, LabelOf(*r), r->preset, r->env, r->suite, std::to_string(r->seed),
+           r->status, std::to_string(r->budget), s ? fmt::format("{:.10g}", *s) : "",
+           fmt::format("{:.10g}", r->wall_seconds), fmt::format("{:.10g}", r->cpu_seconds),
+           r->message, train ? fmt::format("{:.10g}", train->mean) : "",
+           std::to_string(train ? train->episodes : 0)});
     }
     doc_.RawCsv("runs", runs_csv);
   }
@@ -1246,6 +1277,19 @@ class Builder {
 };
 
 }  // namespace
+
+std::optional<TrainingScore> TrainingScoreAt(const RunRecord& run, int64_t step, int64_t window) {
+  TrainingScore score;
+  double sum = 0;
+  for (const TrainingEpisode& e : run.episodes) {
+    if (e.env_steps <= step - window || e.env_steps > step) continue;
+    sum += e.ret;
+    ++score.episodes;
+  }
+  if (score.episodes == 0) return std::nullopt;
+  score.mean = sum / static_cast<double>(score.episodes);
+  return score;
+}
 
 ReportSummary BuildReport(const ReportData& data, const ReportOptions& options,
                           const std::string& out_dir) {

@@ -6,7 +6,9 @@
 //   - Only runs with status "done" enter statistics; every other run is counted per status and
 //     listed with its id and message in the provenance section, never dropped silently.
 //   - A run's score at step S is the mean_return of its last evaluation with env_steps <= S;
-//     "at the budget" uses each run's own budget.
+//     "at the budget" uses each run's own budget. Its training-episode score (CleanRL's) is the
+//     mean return of its training episodes that ended in (S - 10000, S], with their count:
+//     final_scores.csv's train_* columns and runs.csv's train_score, train_episodes.
 //   - Curves: each run's evaluations are interpolated linearly onto a common grid, never
 //     extrapolated beyond its first or last evaluation; the band is a 95 % percentile bootstrap
 //     over runs.
@@ -29,6 +31,7 @@
 
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -60,6 +63,11 @@ struct ReportOptions {
   // memorize, the policy the theorem is about
   std::vector<std::string> degenerate_smooth_labels = {"AWR-smooth"};
 };
+
+// The training-episode score of `run` at `step` (see kTrainingScoreWindow); nullopt when no
+// episode ended in the window. Episodes with a non-finite return are counted and make it NaN.
+std::optional<TrainingScore> TrainingScoreAt(const RunRecord& run, int64_t step,
+                                             int64_t window = kTrainingScoreWindow);
 
 // What was written.
 struct ReportSummary {

@@ -61,6 +61,9 @@ RunRecord Convert(db::Store& store, const db::RunRecord& in) {
   std::stable_sort(
       out.iteration_stats.begin(), out.iteration_stats.end(),
       [](const IterationStat& a, const IterationStat& b) { return a.iteration < b.iteration; });
+  for (const db::EpisodeRecord& e : store.Episodes(in.run_id)) {
+    out.episodes.push_back({e.env_steps, e.episode_return});
+  }
   return out;
 }
 

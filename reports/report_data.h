@@ -18,6 +18,12 @@ struct EvalPoint {
   double wall_seconds = 0.0;  // wall-clock seconds since the run started
 };
 
+// One finished training episode (the exploring policy's, as the `episodes` table stores it).
+struct TrainingEpisode {
+  int64_t env_steps = 0;  // the run's env steps when the episode ended
+  double ret = 0.0;       // its undiscounted return
+};
+
 // One named scalar of one training iteration (e.g. "buffer_action_agreement").
 struct IterationStat {
   int iteration = 0;
@@ -46,6 +52,19 @@ struct RunRecord {
   int64_t budget = 0;                          // env-step budget of the run
   std::vector<EvalPoint> evals;                // in increasing env_steps
   std::vector<IterationStat> iteration_stats;  // in increasing iteration
+  std::vector<TrainingEpisode> episodes;       // in the order they ended
+};
+
+// The window of the training-episode score: CleanRL reports no evaluation, only the returns
+// of its training episodes (`charts/episodic_return`, sac_continuous_action.py and
+// ppo_continuous_action.py), so a run is also scored by the episodes of its last 10,000 steps.
+inline constexpr int64_t kTrainingScoreWindow = 10000;
+
+// The mean return of the training episodes whose last step lies in (step - window, step], and
+// how many there were.
+struct TrainingScore {
+  double mean = 0.0;
+  int64_t episodes = 0;
 };
 
 // Everything a report needs.

@@ -264,6 +264,71 @@ int Qwr(const std::string& args, const fs::path& dir) {
   return WEXITSTATUS(status);
 }
 
+TEST_CASE("The training-episode score covers the episodes that ended in the last 10,000 steps") {
+  // issue 22: CleanRL scores the training episodes (charts/episodic_return), so every run also
+  // gets the mean return of the episodes whose last step lies in (budget - 10000, budget]
+  const fs::path dir = TempDir("load_training_score");
+  fs::create_directories(dir);
+  const fs::path path = dir / "train.sqlite";
+  {
+    db::Store store = db::Store::Open(path.string());
+    // (run, episodes as (end step, return)); the budget is 30,000 steps, the window (20000, 30000]
+    const std::vector<std::pair<std::string, std::vector<std::pair<int64_t, double>>>> runs = {
+        {"a", {{15000, 100}, {20000, 100}, {20001, 2}, {25000, 4}, {30000, 6}, {30500, 100}}},
+        {"b", {{19999, 100}, {29000, 10}}},
+        {"c", {{5000, 100}}},  // no episode in the window
+    };
+    int64_t next_episode = 0;
+    for (const auto& [id, episodes] : runs) {
+      db::RunRecord r;
+      r.run_id = id;
+      r.algo = "sac";
+      r.preset = "cleanrl";
+      r.label = "SAC";
+      r.env = "Ring";
+      r.suite = "toy";
+      r.settings = "x=1\n";
+      r.budget_steps = 30000;
+      store.UpsertRun(r);
+      store.SetProvenance(id, "results_version=" + std::to_string(core::kResultsVersion) + "\n");
+      store.SetStatus(id, db::RunStatus::kRunning);
+      db::IterationRecord it;
+      it.iteration = 1;
+      it.env_steps = 30000;
+      it.eval = db::EvalSummary{1.0, 0.0, 10, 1.0};
+      for (const auto& [end, ret] : episodes) {
+        it.episodes.push_back({next_episode++, end, ret, 10});
+      }
+      store.RecordIteration(id, it);
+      store.SetStatus(id, db::RunStatus::kDone);
+    }
+  }
+  db::Store store = db::Store::Open(path.string());
+  const ReportData data = LoadReportData(store, std::nullopt);
+  REQUIRE(data.runs.size() == 3);
+  REQUIRE(data.runs[0].episodes.size() == 6);
+  CHECK(data.runs[0].episodes[2].env_steps == 20001);
+  CHECK(data.runs[0].episodes[2].ret == 2.0);
+  const auto a = TrainingScoreAt(data.runs[0], 30000);
+  REQUIRE(a.has_value());
+  CHECK(a->mean == Approx(4.0));
+  CHECK(a->episodes == 3);
+  CHECK_FALSE(TrainingScoreAt(data.runs[2], 30000).has_value());
+
+  BuildReport(data, FastOptions(), dir.string());
+  const auto rows = ReadCsv(dir / "final_scores.csv");
+  const auto row = FindRow(rows, {{"env", "Ring"}, {"label", "SAC"}, {"step", "30000"}});
+  CHECK(D(row, "train_mean") == Approx(7.0));  // mean of 4 and 10
+  CHECK(D(row, "train_std") == Approx(4.242640687119285));
+  CHECK(row.at("train_runs") == "2");
+  CHECK(row.at("train_episodes") == "4");
+  const auto per_run = ReadCsv(dir / "runs.csv");
+  CHECK(D(FindRow(per_run, {{"run_id", "b"}}), "train_score") == Approx(10.0));
+  CHECK(FindRow(per_run, {{"run_id", "b"}}).at("train_episodes") == "1");
+  CHECK(FindRow(per_run, {{"run_id", "c"}}).at("train_score").empty());
+  CHECK(FindRow(per_run, {{"run_id", "c"}}).at("train_episodes") == "0");
+}
+
 TEST_CASE("qwr report writes the report and exits 1 or 2 with a clear message otherwise") {
   const fs::path dir = TempDir("load_cli");
   fs::create_directories(dir);

@@ -74,7 +74,21 @@ TEST_CASE("SAC reaches 80 percent of the reference controller's return within 20
 }
 
 TEST_CASE("PPO reaches 80 percent of the reference controller's return within 100K steps") {
-  CHECK(FinalReturn("ppo", "cleanrl", /*budget=*/100000) >= PointMassBar());
+  auto e = MakeExperiment("ppo", "PointMass", {}, /*seed=*/0, /*budget=*/100000,
+                          /*eval_episodes=*/20, "cleanrl");
+  double final_return = 0, updates = 0, filled = 0;
+  while (!e->Done()) {
+    const harness::IterationResult it = e->RunIteration();
+    final_return = it.eval.mean_return;
+    updates = Stat(it, "updates");  // the run's updates so far
+    filled = Stat(it, "rollout_filled");
+  }
+  CHECK(final_return >= PointMassBar());
+  // docs/references.md: CleanRL's 100000 // 2048 = 48 updates (ppo_continuous_action.py:148);
+  // ours then collects the last 1,696 steps into a rollout never trained on before the 100K
+  // evaluation
+  CHECK(updates == 48);
+  CHECK(filled == 1696);
 }
 
 }  // namespace

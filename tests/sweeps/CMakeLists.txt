@@ -36,3 +36,9 @@ add_test(NAME "sweeps: the run ids of every cell of every sweep in sweeps/ are t
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_ids_check.sh $<TARGET_FILE:qwr> ${PROJECT_SOURCE_DIR})
 set_tests_properties("sweeps: the run ids of every cell of every sweep in sweeps/ are the pinned ones"
                      PROPERTIES TIMEOUT 120 LABELS sweeps)
+
+# issue 22: an entry without a preset runs the algorithm's declared defaults, end to end
+add_test(NAME "sweeps: an entry without a preset runs the algorithm's declared defaults"
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/default_preset.sh $<TARGET_FILE:qwr>)
+set_tests_properties("sweeps: an entry without a preset runs the algorithm's declared defaults"
+                     PROPERTIES TIMEOUT 120 LABELS sweeps)

@@ -75,9 +75,11 @@ private_binary() {
   else
     [ -z "$(git -C "$root" status --porcelain)" ] ||
       die "the work tree has uncommitted changes (git status): commit or stash them; the campaign runs only a build of a committed tree"
-    local build="$root/build-campaign"
+    local build="$root/build-campaign" launcher=()
+    if command -v ccache > /dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
     nice -n 10 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DQWR_BUILD_TESTS=OFF \
-      -DQWR_BUILD_BENCH=OFF > "$dir/build.log" 2>&1 || die "configure failed: $dir/build.log" 1
+      -DQWR_BUILD_BENCH=OFF "${launcher[@]}" > "$dir/build.log" 2>&1 ||
+      die "configure failed: $dir/build.log" 1
     nice -n 10 cmake --build "$build" -j "$(nproc)" --target qwr >> "$dir/build.log" 2>&1 ||
       die "build failed: $dir/build.log" 1
     built="$build/harness/app/qwr"

@@ -176,6 +176,10 @@ cmd_run() {
   local snap_order="$dir/bin/order-$version.txt"
   exec 9> "$lock"
   flock -n 9 || exit 0
+  # setsid gave the runner a scheduler autogroup of its own; nice values act only inside an
+  # autogroup, so builds started from other sessions would share the campaign's core as equals:
+  # raise this group's weight (root only; otherwise it stays at the default)
+  echo -5 > /proc/self/autogroup 2> /dev/null || true
   echo "$$ $(date +%s) $bin $jobs $deadline_at" > "$state"
   local stopping=0 child=""
   trap 'stopping=1; [ -z "$child" ] || kill -TERM "$child" 2> /dev/null || true' TERM INT HUP

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -23,8 +24,7 @@ std::string CompilerString() {
 }  // namespace
 
 std::vector<std::pair<std::string, std::string>> Provenance::Items() const {
-  return {{"results_version", std::to_string(results_version)},
-          {"code_version", code_version},
+  return {{"code_version", code_version},
           {"compiler", compiler},
           {"build_flags", build_flags},
           {"mujoco_version", mujoco_version},
@@ -66,6 +66,113 @@ Provenance CollectProvenance() {
   char host[256] = {0};
   if (::gethostname(host, sizeof(host) - 1) == 0) p.host = host;
   return p;
+}
+
+int ComponentResultsVersion(std::string_view component) {
+  if (component == "core") return kCoreResultsVersion;
+  for (const ComponentVersion& c : kComponentResultsVersions) {
+    if (component == c.component) return c.version;
+  }
+  return 0;
+}
+
+std::string ResultsVersions::Text() const {
+  return "core:" + std::to_string(core) + "," + algo + ":" + std::to_string(algo_version) + "," +
+         suite + ":" + std::to_string(suite_version);
+}
+
+ResultsVersions CurrentResultsVersions(std::string_view algo, std::string_view suite) {
+  ResultsVersions v;
+  v.algo = algo;
+  v.suite = suite;
+  v.core = kCoreResultsVersion;
+  v.algo_version = ComponentResultsVersion(algo);
+  v.suite_version = ComponentResultsVersion(suite);
+  return v;
+}
+
+namespace {
+
+// a positive version number, or 0
+int ParseVersion(std::string_view text) {
+  if (text.empty() || text.size() > 6) return 0;
+  int n = 0;
+  for (const char c : text) {
+    if (c < '0' || c > '9') return 0;
+    n = n * 10 + (c - '0');
+  }
+  return n;
+}
+
+}  // namespace
+
+ResultsVersions StoredResultsVersions(const std::optional<std::string>& value,
+                                      std::string_view algo, std::string_view suite) {
+  ResultsVersions v;
+  v.algo = algo;
+  v.suite = suite;
+  if (!value) {
+    v.core = v.algo_version = v.suite_version = 1;
+    return v;
+  }
+  if (const int n = ParseVersion(*value); n > 0) {
+    v.core = v.algo_version = v.suite_version = n;
+    return v;
+  }
+  std::string_view rest = *value;
+  bool any = false;
+  while (!rest.empty()) {
+    const size_t end = std::min(rest.find(','), rest.size());
+    const std::string_view item = rest.substr(0, end);
+    rest.remove_prefix(std::min(end + 1, rest.size()));
+    const size_t colon = item.find(':');
+    const int n = colon == std::string_view::npos ? 0 : ParseVersion(item.substr(colon + 1));
+    if (n == 0) {
+      any = false;
+      break;
+    }
+    any = true;
+    const std::string_view name = item.substr(0, colon);
+    if (name == "core") v.core = n;
+    if (name == algo) v.algo_version = n;
+    if (name == suite) v.suite_version = n;
+  }
+  if (!any) {
+    v.core = v.algo_version = v.suite_version = 0;
+    v.unreadable = *value;
+  }
+  return v;
+}
+
+std::string StaleComponents(const ResultsVersions& stored, const ResultsVersions& current) {
+  if (!stored.unreadable.empty()) {
+    return "results_version '" + stored.unreadable + "' is unreadable (this binary computes " +
+           current.Text() + ")";
+  }
+  std::string out;
+  auto check = [&](const std::string& name, int was, int now) {
+    if (was == now) return;
+    if (!out.empty()) out += ", ";
+    out += name + " " + (was == 0 ? std::string("unversioned") : std::to_string(was)) +
+           " (this binary computes " + (now == 0 ? std::string("none") : std::to_string(now)) + ")";
+  };
+  check("core", stored.core, current.core);
+  check(current.algo, stored.algo_version, current.algo_version);
+  check(current.suite, stored.suite_version, current.suite_version);
+  return out;
+}
+
+std::optional<std::string> ProvenanceField(std::string_view text, std::string_view key) {
+  while (!text.empty()) {
+    const size_t end = std::min(text.find('\n'), text.size());
+    std::string_view line = text.substr(0, end);
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    if (line.size() > key.size() && line.substr(0, key.size()) == key && line[key.size()] == '=') {
+      return std::string(line.substr(key.size() + 1));
+    }
+    text.remove_prefix(std::min(end + 1, text.size()));
+  }
+  return std::nullopt;
 }
 
 std::string VersionString() { return std::string(QWR_VERSION) + " (" + QWR_GIT_REV + ")"; }

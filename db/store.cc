@@ -100,23 +100,125 @@ CREATE TABLE sweeps (
   created REAL NOT NULL
 );
 )sql",
+      // version 2: sweep membership in a table of its own (a run may belong to several sweeps,
+      // each with its label), backfilled from the runs' sweep and label columns
+      R"sql(
+CREATE TABLE sweep_runs (
+  sweep TEXT NOT NULL,
+  run_id TEXT NOT NULL REFERENCES runs (run_id) ON DELETE CASCADE,
+  label TEXT NOT NULL,
+  PRIMARY KEY (sweep, run_id)
+);
+CREATE INDEX sweep_runs_by_run ON sweep_runs (run_id);
+INSERT OR IGNORE INTO sweep_runs (sweep, run_id, label)
+  SELECT sweep, run_id, label FROM runs WHERE sweep IS NOT NULL;
+)sql",
+      // version 3: archive tables, where the rows of a run computed by other results versions
+      // go before it is trained again (Store::ArchiveRun); `archive` names the attempt
+      R"sql(
+CREATE TABLE archived_runs (
+  run_id TEXT NOT NULL,
+  archive TEXT NOT NULL,
+  archived REAL NOT NULL,
+  algo TEXT NOT NULL,
+  preset TEXT NOT NULL,
+  label TEXT NOT NULL,
+  env TEXT NOT NULL,
+  suite TEXT NOT NULL,
+  seed INTEGER NOT NULL,
+  settings TEXT NOT NULL,
+  budget_steps INTEGER NOT NULL,
+  status TEXT NOT NULL,
+  message TEXT NOT NULL,
+  env_steps INTEGER NOT NULL,
+  iterations INTEGER NOT NULL,
+  provenance TEXT NOT NULL,
+  created REAL NOT NULL,
+  started REAL NOT NULL,
+  finished REAL NOT NULL,
+  wall_seconds REAL NOT NULL,
+  cpu_seconds REAL NOT NULL,
+  checkpoint_path TEXT NOT NULL,
+  sweep TEXT,
+  PRIMARY KEY (run_id, archive)
+);
+CREATE TABLE archived_iterations (
+  run_id TEXT NOT NULL,
+  archive TEXT NOT NULL,
+  iteration INTEGER NOT NULL,
+  env_steps INTEGER NOT NULL,
+  wall_seconds REAL NOT NULL,
+  cpu_seconds REAL NOT NULL,
+  recorded REAL NOT NULL,
+  PRIMARY KEY (run_id, archive, iteration),
+  FOREIGN KEY (run_id, archive) REFERENCES archived_runs (run_id, archive) ON DELETE CASCADE
+);
+CREATE TABLE archived_evals (
+  run_id TEXT NOT NULL,
+  archive TEXT NOT NULL,
+  iteration INTEGER NOT NULL,
+  env_steps INTEGER NOT NULL,
+  mean_return REAL,
+  std_return REAL,
+  episodes INTEGER NOT NULL,
+  wall_seconds REAL NOT NULL,
+  PRIMARY KEY (run_id, archive, env_steps),
+  FOREIGN KEY (run_id, archive) REFERENCES archived_runs (run_id, archive) ON DELETE CASCADE
+);
+CREATE TABLE archived_iteration_stats (
+  run_id TEXT NOT NULL,
+  archive TEXT NOT NULL,
+  iteration INTEGER NOT NULL,
+  env_steps INTEGER NOT NULL,
+  key TEXT NOT NULL,
+  value REAL,
+  PRIMARY KEY (run_id, archive, iteration, key),
+  FOREIGN KEY (run_id, archive) REFERENCES archived_runs (run_id, archive) ON DELETE CASCADE
+);
+CREATE TABLE archived_episodes (
+  run_id TEXT NOT NULL,
+  archive TEXT NOT NULL,
+  iteration INTEGER NOT NULL,
+  episode INTEGER NOT NULL,
+  env_steps INTEGER NOT NULL,
+  return REAL,
+  length INTEGER NOT NULL,
+  PRIMARY KEY (run_id, archive, episode),
+  FOREIGN KEY (run_id, archive) REFERENCES archived_runs (run_id, archive) ON DELETE CASCADE
+);
+)sql",
   };
   return kMigrations;
 }
 
-// tables with their primary keys (for ordered reads), in foreign-key order
+// tables with their primary keys (for ordered reads) and the schema version that added them, in
+// foreign-key order
 struct TableInfo {
   const char* name;
   const char* order_by;
+  int since;
 };
 constexpr TableInfo kTables[] = {
-    {"runs", "run_id"},
-    {"iterations", "run_id, iteration"},
-    {"evals", "run_id, env_steps"},
-    {"iteration_stats", "run_id, iteration, key"},
-    {"episodes", "run_id, episode"},
-    {"sweeps", "name"},
+    {"runs", "run_id", 1},
+    {"iterations", "run_id, iteration", 1},
+    {"evals", "run_id, env_steps", 1},
+    {"iteration_stats", "run_id, iteration, key", 1},
+    {"episodes", "run_id, episode", 1},
+    {"sweeps", "name", 1},
+    {"sweep_runs", "sweep, run_id", 2},
+    {"archived_runs", "run_id, archive", 3},
+    {"archived_iterations", "run_id, archive, iteration", 3},
+    {"archived_evals", "run_id, archive, env_steps", 3},
+    {"archived_iteration_stats", "run_id, archive, iteration, key", 3},
+    {"archived_episodes", "run_id, archive, episode", 3},
 };
+
+// the tables of a database of schema `version`
+int TablesOf(int version) {
+  int n = 0;
+  for (const TableInfo& t : kTables) n += t.since <= version ? 1 : 0;
+  return n;
+}
 
 constexpr const char* kRunColumns =
     "run_id, algo, preset, label, env, suite, seed, settings, budget_steps, status, message, "
@@ -245,6 +347,7 @@ Store::Store(std::string path, StoreOptions options)
 Store::Store(Store&& other) noexcept
     : path_(std::move(other.path_)),
       options_(std::move(other.options_)),
+      schema_(other.schema_),
       db_(std::exchange(other.db_, nullptr)),
       cache_(std::move(other.cache_)) {
   other.cache_.clear();
@@ -253,6 +356,7 @@ Store::Store(Store&& other) noexcept
 Store& Store::operator=(Store&& other) noexcept {
   std::swap(path_, other.path_);
   std::swap(options_, other.options_);
+  std::swap(schema_, other.schema_);
   std::swap(db_, other.db_);
   std::swap(cache_, other.cache_);
   return *this;
@@ -382,30 +486,28 @@ Store Store::Open(const std::string& path, StoreOptions options) {
 
 void Store::CheckReadable() {
   const int version = UserVersion();
-  int tables = 0;
-  {
-    Stmt s = Prepare(
-        "SELECT count(*) FROM sqlite_schema WHERE type = 'table' AND name IN ('runs', "
-        "'iterations', 'evals', 'iteration_stats', 'episodes', 'sweeps')");
-    if (s.Step()) tables = static_cast<int>(s.Int(0));
-  }
-  if (version == 0 || tables != static_cast<int>(std::size(kTables))) {
-    Fail(fmt::format(
-        "is not a qwr database (schema version {}, {} of the {} qwr tables); read-only commands "
-        "never add them",
-        version, tables, std::size(kTables)));
-  }
   if (version > kSchemaVersion) {
     Fail(fmt::format(
         "was written by a newer qwr (schema {} > {}); use a newer qwr binary to open it", version,
         kSchemaVersion));
   }
-  if (version < kSchemaVersion) {
-    Fail(fmt::format(
-        "has the older schema {} (this qwr reads {}); a writing command (qwr run, qwr sweep, "
-        "qwr db merge --into) upgrades it",
-        version, kSchemaVersion));
+  int tables = 0;
+  for (const TableInfo& t : kTables) {
+    if (t.since > version) continue;
+    Stmt s = Prepare("SELECT count(*) FROM sqlite_schema WHERE type = 'table' AND name = ?1");
+    s.Bind(1, t.name);
+    if (s.Step()) tables += static_cast<int>(s.Int(0));
   }
+  const int wanted = TablesOf(version);
+  if (version == 0 || tables != wanted) {
+    Fail(fmt::format(
+        "is not a qwr database (schema version {}, {} of the {} qwr tables); read-only commands "
+        "never add them",
+        version, tables, version == 0 ? TablesOf(kSchemaVersion) : wanted));
+  }
+  // an older schema is read as it is (a read-only command never migrates): what its missing
+  // tables would hold is derived from the old columns (sweep membership) or is empty (archives)
+  schema_ = version;
 }
 
 int Store::UserVersion() {
@@ -429,7 +531,10 @@ void Store::Migrate() {
   };
   int version = UserVersion();
   refuse_newer(version);
-  if (version == target) return;
+  if (version == target) {
+    schema_ = target;
+    return;
+  }
   // another process may migrate at the same time: decide again inside the write lock
   Transaction tx(*this);
   version = UserVersion();
@@ -437,6 +542,7 @@ void Store::Migrate() {
   for (int v = version; v < target; ++v) Exec(steps[v]);
   Exec(fmt::format("PRAGMA user_version = {}", target));
   tx.Commit();
+  schema_ = target;
 }
 
 RunRecord Store::ReadRun(Stmt& s) {
@@ -502,6 +608,7 @@ RunRecord Store::UpsertRun(const RunRecord& run) {
         .Bind(23, run.checkpoint_path)
         .Bind(24, run.sweep);
     s.Run();
+    if (run.sweep) AddSweepMember(run.run_id, *run.sweep, run.label);
     tx.Commit();
   }
   auto stored = GetRun(run.run_id);
@@ -518,13 +625,148 @@ std::optional<RunRecord> Store::GetRun(const std::string& run_id) {
 
 std::vector<RunRecord> Store::ListRuns(const RunFilter& filter) {
   Stmt s = Prepare(fmt::format(
-      "SELECT {} FROM runs WHERE (?1 IS NULL OR sweep = ?1) AND (?2 IS NULL OR status = ?2) "
+      "SELECT {} FROM runs WHERE (?1 IS NULL OR {}) AND (?2 IS NULL OR status = ?2) "
       "ORDER BY run_id",
-      kRunColumns));
+      kRunColumns,
+      schema_ >= 2 ? "run_id IN (SELECT run_id FROM sweep_runs WHERE sweep = ?1)" : "sweep = ?1"));
   s.Bind(1, filter.sweep);
   if (filter.status) s.Bind(2, StatusName(*filter.status));
   std::vector<RunRecord> out;
   while (s.Step()) out.push_back(ReadRun(s));
+  return out;
+}
+
+void Store::AddSweepMember(const std::string& run_id, const std::string& sweep,
+                           const std::string& label) {
+  Transaction tx(*this);
+  {
+    Stmt s = Prepare("SELECT 1 FROM runs WHERE run_id = ?1");
+    s.Bind(1, run_id);
+    if (!s.Step()) Fail(fmt::format("no run {} to add to sweep '{}'", run_id, sweep));
+  }
+  Stmt s = Prepare(
+      "INSERT INTO sweep_runs (sweep, run_id, label) VALUES (?1, ?2, ?3) "
+      "ON CONFLICT (sweep, run_id) DO UPDATE SET label = excluded.label "
+      "WHERE label <> excluded.label");
+  s.Bind(1, sweep).Bind(2, run_id).Bind(3, label).Run();
+  tx.Commit();
+}
+
+std::vector<SweepMember> Store::SweepMembers(const std::optional<std::string>& sweep) {
+  Stmt s = Prepare(schema_ >= 2 ? "SELECT sweep, run_id, label FROM sweep_runs "
+                                  "WHERE ?1 IS NULL OR sweep = ?1 ORDER BY sweep, run_id"
+                                : "SELECT sweep, run_id, label FROM runs WHERE sweep IS NOT NULL "
+                                  "AND (?1 IS NULL OR sweep = ?1) ORDER BY sweep, run_id");
+  s.Bind(1, sweep);
+  std::vector<SweepMember> out;
+  while (s.Step()) out.push_back({s.Text(0), s.Text(1), s.Text(2)});
+  return out;
+}
+
+std::string Store::ArchiveRun(const std::string& run_id, const std::string& name) {
+  if (name.empty()) Fail(fmt::format("an archive of run {} needs a name", run_id));
+  Transaction tx(*this);
+  if (!GetRun(run_id)) Fail(fmt::format("no run {} to archive", run_id));
+  // the first free name: name, name#2, name#3, ...
+  std::string archive = name;
+  for (int k = 2;; ++k) {
+    Stmt s = Prepare("SELECT 1 FROM archived_runs WHERE run_id = ?1 AND archive = ?2");
+    s.Bind(1, run_id).Bind(2, archive);
+    if (!s.Step()) break;
+    archive = fmt::format("{}#{}", name, k);
+  }
+  {
+    Stmt s = Prepare(
+        "INSERT INTO archived_runs (run_id, archive, archived, algo, preset, label, env, suite, "
+        "seed, settings, budget_steps, status, message, env_steps, iterations, provenance, "
+        "created, started, finished, wall_seconds, cpu_seconds, checkpoint_path, sweep) "
+        "SELECT run_id, ?2, ?3, algo, preset, label, env, suite, seed, settings, budget_steps, "
+        "status, message, env_steps, iterations, provenance, created, started, finished, "
+        "wall_seconds, cpu_seconds, checkpoint_path, sweep FROM runs WHERE run_id = ?1");
+    s.Bind(1, run_id).Bind(2, archive).Bind(3, Now()).Run();
+  }
+  // copied first, then removed: one transaction, so a crash leaves either state whole
+  static constexpr std::pair<const char*, const char*> kChildren[] = {
+      {"iterations", "iteration, env_steps, wall_seconds, cpu_seconds, recorded"},
+      {"evals", "iteration, env_steps, mean_return, std_return, episodes, wall_seconds"},
+      {"iteration_stats", "iteration, env_steps, key, value"},
+      {"episodes", "iteration, episode, env_steps, return, length"},
+  };
+  for (const auto& [table, columns] : kChildren) {
+    {
+      Stmt s = Prepare(fmt::format(
+          "INSERT INTO archived_{0} (run_id, archive, {1}) SELECT run_id, ?2, {1} FROM {0} "
+          "WHERE run_id = ?1",
+          table, columns));
+      s.Bind(1, run_id).Bind(2, archive).Run();
+    }
+    Stmt s = Prepare(fmt::format("DELETE FROM {} WHERE run_id = ?1", table));
+    s.Bind(1, run_id).Run();
+  }
+  {
+    Stmt s = Prepare(
+        "UPDATE runs SET status = 'pending', message = ?2, env_steps = 0, iterations = 0, "
+        "provenance = '', started = 0, finished = 0, wall_seconds = 0, cpu_seconds = 0, "
+        "checkpoint_path = '' WHERE run_id = ?1");
+    s.Bind(1, run_id).Bind(2, fmt::format("earlier results archived as '{}'", archive)).Run();
+  }
+  tx.Commit();
+  return archive;
+}
+
+std::vector<ArchivedRun> Store::ArchivedRuns() {
+  std::vector<ArchivedRun> out;
+  if (schema_ < 3) return out;
+  Stmt s = Prepare(
+      "SELECT run_id, algo, preset, label, env, suite, seed, settings, budget_steps, status, "
+      "message, env_steps, iterations, '', 0, 0, provenance, created, started, finished, "
+      "wall_seconds, cpu_seconds, checkpoint_path, sweep, archive, archived FROM archived_runs "
+      "ORDER BY run_id, archive");
+  while (s.Step()) {
+    ArchivedRun a;
+    a.run = ReadRun(s);
+    a.archive = s.Text(24);
+    a.archived = s.Real(25);
+    out.push_back(std::move(a));
+  }
+  return out;
+}
+
+std::vector<EvalRecord> Store::ArchivedEvals(const std::string& run_id,
+                                             const std::string& archive) {
+  std::vector<EvalRecord> out;
+  if (schema_ < 3) return out;
+  Stmt s = Prepare(
+      "SELECT iteration, env_steps, mean_return, std_return, episodes, wall_seconds FROM "
+      "archived_evals WHERE run_id = ?1 AND archive = ?2 ORDER BY env_steps");
+  s.Bind(1, run_id).Bind(2, archive);
+  while (s.Step()) {
+    out.push_back({s.Int(0), s.Int(1), s.RealOrNan(2), s.RealOrNan(3), s.Int(4), s.Real(5)});
+  }
+  return out;
+}
+
+std::vector<StatRecord> Store::ArchivedIterationStats(const std::string& run_id,
+                                                      const std::string& archive) {
+  std::vector<StatRecord> out;
+  if (schema_ < 3) return out;
+  Stmt s = Prepare(
+      "SELECT iteration, env_steps, key, value FROM archived_iteration_stats WHERE run_id = ?1 "
+      "AND archive = ?2 ORDER BY iteration, key");
+  s.Bind(1, run_id).Bind(2, archive);
+  while (s.Step()) out.push_back({s.Int(0), s.Int(1), s.Text(2), s.RealOrNan(3)});
+  return out;
+}
+
+std::vector<EpisodeRecord> Store::ArchivedEpisodes(const std::string& run_id,
+                                                   const std::string& archive) {
+  std::vector<EpisodeRecord> out;
+  if (schema_ < 3) return out;
+  Stmt s = Prepare(
+      "SELECT iteration, episode, env_steps, return, length FROM archived_episodes WHERE "
+      "run_id = ?1 AND archive = ?2 ORDER BY episode");
+  s.Bind(1, run_id).Bind(2, archive);
+  while (s.Step()) out.push_back({s.Int(0), s.Int(1), s.Int(2), s.RealOrNan(3), s.Int(4)});
   return out;
 }
 
@@ -904,16 +1146,22 @@ void Store::MergeOne(const std::string& shard, const std::string& alias) {
     sqlite3_finalize(raw);
     if (step != SQLITE_ROW) Fail(fmt::format("shard {} is not a qwr database ({})", shard, err));
   }
-  if (version != kSchemaVersion) {
-    Fail(
-        fmt::format("shard {} has schema version {}, this database {}; merge only shards "
-                    "written by the same qwr schema",
-                    shard, version, kSchemaVersion));
+  if (version < 1 || version > kSchemaVersion) {
+    Fail(fmt::format("shard {} has schema version {}, this qwr reads schemas 1 to {}; {}", shard,
+                     version, kSchemaVersion,
+                     version > kSchemaVersion ? "merge it with a newer qwr binary"
+                                              : "it is not a qwr database"));
   }
   for (const TableInfo& t : kTables) {
     char* err = nullptr;
-    const std::string sql =
-        fmt::format("CREATE TEMP TABLE {0}_{1} AS SELECT * FROM shard.{1}", alias, t.name);
+    // a table the shard's older schema lacks holds what the migration would put there
+    std::string source = fmt::format("SELECT * FROM shard.{}", t.name);
+    if (t.since > version) {
+      source = std::string_view(t.name) == "sweep_runs"
+                   ? "SELECT sweep, run_id, label FROM shard.runs WHERE sweep IS NOT NULL"
+                   : fmt::format("SELECT * FROM main.{} WHERE false", t.name);
+    }
+    const std::string sql = fmt::format("CREATE TEMP TABLE {}_{} AS {}", alias, t.name, source);
     if (sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &err) != SQLITE_OK) {
       const std::string msg = err ? err : sqlite3_errmsg(db_);
       sqlite3_free(err);
@@ -927,6 +1175,7 @@ void Store::ExportCsv(const std::string& dir) {
   std::filesystem::create_directories(dir, ec);
   if (ec) Fail(fmt::format("cannot create the export folder {}: {}", dir, ec.message()));
   for (const TableInfo& t : kTables) {
+    if (t.since > schema_) continue;
     Stmt s = Prepare(fmt::format("SELECT * FROM {} ORDER BY {}", t.name, t.order_by));
     std::string csv;
     const int n = s.Columns();
@@ -966,6 +1215,7 @@ std::string Store::IntegrityCheck() {
 std::map<std::string, int64_t> Store::TableCounts() {
   std::map<std::string, int64_t> out;
   for (const TableInfo& t : kTables) {
+    if (t.since > schema_) continue;
     Stmt s = Prepare(fmt::format("SELECT count(*) FROM {}", t.name));
     if (!s.Step()) Fail("count(*) returned nothing");
     out[t.name] = s.Int(0);

@@ -33,7 +33,8 @@ struct sqlite3_stmt;
 namespace qwr::db {
 
 // The schema version this build writes (PRAGMA user_version).
-inline constexpr int kSchemaVersion = 1;
+// History: 1 the initial schema; 2 sweep membership (sweep_runs); 3 archive tables (archived_*).
+inline constexpr int kSchemaVersion = 3;
 
 // Life cycle of a run.
 enum class RunStatus { kPending, kRunning, kDone, kFailed, kDiverged, kInterrupted };
@@ -69,8 +70,25 @@ struct RunRecord {
   double finished = 0;  // last time the status became done, failed or diverged
   double wall_seconds = 0;
   double cpu_seconds = 0;
-  std::string checkpoint_path;       // the latest checkpoint file (empty if none)
-  std::optional<std::string> sweep;  // the sweep that planned it, if any
+  std::string checkpoint_path;  // the latest checkpoint file (empty if none)
+  // the first sweep that planned it, if any (kept for older readers: membership of sweeps, with
+  // the label the run has in each, lives in `sweep_runs`, see Store::SweepMembers)
+  std::optional<std::string> sweep;
+};
+
+// One row of `sweep_runs`: a run belongs to a sweep, under the sweep's label for it. A run may
+// belong to several sweeps (a hand `qwr run` adopted by a sweep, two sweeps sharing a cell).
+struct SweepMember {
+  std::string sweep;
+  std::string run_id;
+  std::string label;
+};
+
+// One row of `archived_runs`: the run as it was stored when its rows were archived.
+struct ArchivedRun {
+  RunRecord run;        // lease fields are empty
+  std::string archive;  // names the attempt among the run's archives
+  double archived = 0;  // unix seconds
 };
 
 // One evaluation's result, as handed to RecordIteration.
@@ -161,7 +179,8 @@ struct SweepRecord {
   double created = 0;
 };
 
-// Which runs ListRuns returns; unset fields match everything.
+// Which runs ListRuns returns; unset fields match everything. `sweep` matches the members of
+// the sweep (sweep_runs).
 struct RunFilter {
   std::optional<std::string> sweep = std::nullopt;
   std::optional<RunStatus> status = std::nullopt;
@@ -209,12 +228,44 @@ class Store {
   // The schema version stored in the file (PRAGMA user_version).
   int UserVersion();
 
+  // The schema this connection reads: kSchemaVersion, or an older one opened read-only.
+  int schema() const { return schema_; }
+
   // Current time of the store's clock (unix seconds).
   double Now() const;
 
   // Inserts the run if its id is new (created = now if unset) and returns the stored row; an
-  // existing row is returned unchanged.
+  // existing row is returned unchanged. With `sweep` set, the run also becomes a member of that
+  // sweep under `label` (AddSweepMember), new row or not.
   RunRecord UpsertRun(const RunRecord& run);
+
+  // Makes the run a member of the sweep under `label`, or sets its label there. Throws if the
+  // run does not exist.
+  void AddSweepMember(const std::string& run_id, const std::string& sweep,
+                      const std::string& label);
+
+  // The memberships of one sweep (all sweeps when unset), ordered by sweep and run id. A database
+  // of schema 1 opened read-only derives them from the runs' sweep and label columns, as the
+  // migration to schema 2 does.
+  std::vector<SweepMember> SweepMembers(const std::optional<std::string>& sweep = std::nullopt);
+
+  // Moves everything stored of the run — a copy of its row, its iterations, evaluations,
+  // statistics and episodes — into the archive tables under an archive name made from `name`
+  // (`name`, else `name#2`, `name#3`, ...: never one the run already has), and resets the run to
+  // pending with no iterations, totals, provenance or checkpoint path, all in one transaction.
+  // Returns the archive name. Throws if the run does not exist.
+  std::string ArchiveRun(const std::string& run_id, const std::string& name);
+
+  // The archived attempts of every run, ordered by run id and archive (empty for a database of
+  // a schema before 3 opened read-only).
+  std::vector<ArchivedRun> ArchivedRuns();
+
+  // The archived rows of one attempt, ordered as Evals, IterationStats and Episodes.
+  std::vector<EvalRecord> ArchivedEvals(const std::string& run_id, const std::string& archive);
+  std::vector<StatRecord> ArchivedIterationStats(const std::string& run_id,
+                                                 const std::string& archive);
+  std::vector<EpisodeRecord> ArchivedEpisodes(const std::string& run_id,
+                                              const std::string& archive);
 
   // The run with this id, if any.
   std::optional<RunRecord> GetRun(const std::string& run_id);
@@ -283,7 +334,9 @@ class Store {
   // with INSERT OR IGNORE. A shard's run row replaces this database's row only if it is further
   // along: more env_steps, or as many env_steps and done where this one is not; a run missing
   // here is copied. Repeating a merge changes nothing. Throws core::RuntimeError naming the
-  // shard if it is missing, not a database, or of another schema version.
+  // shard if it is missing, not a database, or of a newer schema version; a shard of an older
+  // schema is read as the migration would have made it (sweep membership from its runs' sweep
+  // and label columns, no archives).
   void Merge(const std::vector<std::string>& shard_paths);
 
   // Writes <dir>/<table>.csv for every table: a header row, then the rows in primary-key order,
@@ -295,7 +348,7 @@ class Store {
   // The text of PRAGMA integrity_check ("ok" for a healthy file).
   std::string IntegrityCheck();
 
-  // Row count of every table, by table name.
+  // Row count of every table (of the schema this connection reads), by table name.
   std::map<std::string, int64_t> TableCounts();
 
   // The tables of the schema, in the order merges and exports handle them.
@@ -316,6 +369,7 @@ class Store {
 
   std::string path_;
   StoreOptions options_;
+  int schema_ = 0;
   sqlite3* db_ = nullptr;
   std::map<std::string, sqlite3_stmt*> cache_;  // prepared statements by SQL text
 };

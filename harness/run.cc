@@ -36,7 +36,9 @@ constexpr std::string_view kCheckpointMagic = "qwr-checkpoint";
 // 3: the GEMM backend follows the run's wall and CPU seconds
 // 4: the payload is length-prefixed and carries a checksum; it holds the GEMM backend and the
 //    iterations a restart has trained but not yet stored (formats 2 and 3 are still read)
-constexpr uint64_t kCheckpointFormat = 4;
+// 5: the run's results versions per component (core::ResultsVersions::Text) instead of the one
+//    results version (format 4 is still read: its number stands for every component)
+constexpr uint64_t kCheckpointFormat = 5;
 // what format-2 checkpoints were computed with: every build before the backend existed
 constexpr std::string_view kLegacyGemmBackend = "eigen 3.4.0 -march=x86-64-v3 threads=1";
 
@@ -48,8 +50,9 @@ double CpuSeconds() {
 
 std::string Host() { return core::CollectProvenance().host; }
 
-std::string ProvenanceText() {
-  std::string out;
+// the run's results versions first, then the build's provenance
+std::string ProvenanceText(const core::ResultsVersions& versions) {
+  std::string out = "results_version=" + versions.Text() + "\n";
   for (const auto& [k, v] : core::CollectProvenance().Items()) out += k + "=" + v + "\n";
   out += "gemm_backend=" + nn::GemmBackendString() + "\n";
   for (const char* var : {"SLURM_JOB_ID", "SLURM_ARRAY_JOB_ID", "SLURM_ARRAY_TASK_ID"}) {
@@ -154,11 +157,12 @@ Staged ReadStaged(core::Reader& in) {
 // belongs to, the version that wrote it, the run's totals, the staged iterations of a restart
 // and the whole experiment state.
 void WriteCheckpoint(const std::string& path, const std::string& run_id,
-                     const Experiment& experiment, double wall, double cpu, const Staged& staged) {
+                     const core::ResultsVersions& versions, const Experiment& experiment,
+                     double wall, double cpu, const Staged& staged) {
   core::Writer payload;
   payload.Str(run_id);
   payload.Str(core::VersionString());
-  payload.I64(core::kResultsVersion);
+  payload.Str(versions.Text());
   payload.F64(wall);
   payload.F64(cpu);
   payload.Str(nn::GemmBackendString());
@@ -175,19 +179,23 @@ void WriteCheckpoint(const std::string& path, const std::string& run_id,
 // What follows the format in a checkpoint of format 4 (inside the checksummed payload), 3 or 2
 // (directly, without staged iterations; 2 also without the backend), read into `experiment`.
 Staged ReadBody(core::Reader& in, const std::string& run_id, uint64_t format,
-                Experiment& experiment, double& wall, double& cpu) {
+                const core::ResultsVersions& current, Experiment& experiment, double& wall,
+                double& cpu) {
   const std::string id = in.Str();
   if (id != run_id) in.Fail("checkpoint of run " + id + ", not of run " + run_id);
-  // any binary of the same results version may resume: the code version is informational
+  // any binary of the same results versions (of the run's components) may resume: the code
+  // version is informational
   const std::string version = in.Str();
-  const int64_t results_version = in.I64();
-  if (results_version != core::kResultsVersion) {
+  const core::ResultsVersions stored = core::StoredResultsVersions(
+      format >= 5 ? in.Str() : std::to_string(in.I64()), current.algo, current.suite);
+  if (const std::string stale = core::StaleComponents(stored, current); !stale.empty()) {
     in.Fail(
-        fmt::format("checkpoint written under results version {} (by qwr {}), this binary "
-                    "computes results version {}; a run is resumed only under its own "
-                    "results version: use the binary that started it, or train the new "
-                    "version into another database",
-                    results_version, version, core::kResultsVersion));
+        fmt::format("checkpoint written under results versions {} (by qwr {}), this binary "
+                    "computes {} for this run: {}; a run is resumed only under its own results "
+                    "versions: use the binary that started it, or `qwr sweep --rerun-stale` "
+                    "(which archives the stale results and trains the run again)",
+                    stored.unreadable.empty() ? stored.Text() : stored.unreadable, version,
+                    current.Text(), stale));
   }
   wall = in.F64();
   cpu = in.F64();
@@ -210,8 +218,9 @@ Staged ReadBody(core::Reader& in, const std::string& run_id, uint64_t format,
 
 // Loads a checkpoint into `experiment`; RuntimeError if it is damaged or belongs to another run,
 // format or results version.
-Staged ReadCheckpoint(const std::string& path, const std::string& run_id, Experiment& experiment,
-                      double& wall, double& cpu) {
+Staged ReadCheckpoint(const std::string& path, const std::string& run_id,
+                      const core::ResultsVersions& current, Experiment& experiment, double& wall,
+                      double& cpu) {
   const std::string bytes = core::ReadFile(path);
   {
     // formats 2 and 3 had no checksum: still read, so that runs in progress resume
@@ -224,12 +233,15 @@ Staged ReadCheckpoint(const std::string& path, const std::string& run_id, Experi
     }
     if (ours) {
       const uint64_t format = in.U64();
-      if (format == 2 || format == 3) return ReadBody(in, run_id, format, experiment, wall, cpu);
+      if (format == 2 || format == 3) {
+        return ReadBody(in, run_id, format, current, experiment, wall, cpu);
+      }
     }
   }
-  const std::string payload = CheckpointPayload(bytes, path);
+  uint64_t format = 0;
+  const std::string payload = CheckpointPayload(bytes, path, &format);
   core::Reader in(payload, "checkpoint " + path);
-  return ReadBody(in, run_id, kCheckpointFormat, experiment, wall, cpu);
+  return ReadBody(in, run_id, format, current, experiment, wall, cpu);
 }
 
 // Keeps the lease fresh from a thread of its own (with its own connection) while a long
@@ -276,6 +288,16 @@ class HeartbeatThread {
   std::thread thread_;
 };
 
+// Why a stored run's results are stale (their results versions differ from this binary's for
+// the run's components); empty when they are current or nothing was computed yet.
+std::string StaleResults(const db::RunRecord& run) {
+  if (run.iterations == 0 && run.env_steps == 0) return "";
+  return core::StaleComponents(
+      core::StoredResultsVersions(core::ProvenanceField(run.provenance, "results_version"),
+                                  run.algo, run.suite),
+      core::CurrentResultsVersions(run.algo, run.suite));
+}
+
 // The run reached its --stop-at deadline at an iteration boundary.
 class DeadlineReached : public std::runtime_error {
  public:
@@ -293,7 +315,8 @@ std::string NonFinite(const algorithms::IterationStats& stats, const algorithms:
 
 }  // namespace
 
-std::string CheckpointPayload(std::string_view bytes, const std::string& source) {
+std::string CheckpointPayload(std::string_view bytes, const std::string& source,
+                              uint64_t* format_out) {
   core::Reader in(bytes, "checkpoint " + source);
   try {
     in.Tag(kCheckpointMagic);
@@ -301,16 +324,16 @@ std::string CheckpointPayload(std::string_view bytes, const std::string& source)
     throw core::RuntimeError(source + " is not a qwr checkpoint");
   }
   const uint64_t format = in.U64();
-  if (format != kCheckpointFormat) {
+  if (format != kCheckpointFormat && format != 4) {
     // format 1 predates the results version: its runs computed results version 1
-    in.Fail(fmt::format("checkpoint format {} is not this build's format {}{}", format,
+    in.Fail(fmt::format("checkpoint format {} is not this build's format {} (or 4){}", format,
                         kCheckpointFormat,
-                        format == 1 ? fmt::format(" (it was written under results version 1, this "
-                                                  "binary computes results version {}; a run is "
-                                                  "resumed only under its own results version)",
-                                                  core::kResultsVersion)
+                        format == 1 ? " (it was written under results version 1, which this "
+                                      "binary does not compute; a run is resumed only under its "
+                                      "own results versions)"
                                     : ""));
   }
+  if (format_out != nullptr) *format_out = format;
   const uint64_t checksum = in.U64();
   std::string payload = in.Str();
   if (!in.AtEnd()) in.Fail("trailing bytes after the checkpoint payload");
@@ -380,17 +403,27 @@ int TrainRun(const RunOptions& options) {
   record.settings = r.settings;
   record.budget_steps = r.budget_steps;
   if (!options.sweep.empty()) record.sweep = options.sweep;
-  const db::RunRecord stored = store.UpsertRun(record);
-  if (stored.status == db::RunStatus::kDone && stored.env_steps >= r.budget_steps &&
-      !options.restart) {
+  db::RunRecord stored = store.UpsertRun(record);
+  // results stored under other results versions of the run's components are stale: not done,
+  // not resumed; --rerun-stale archives them and trains the run again
+  const std::string stale = StaleResults(stored);
+  if (stale.empty() && stored.status == db::RunStatus::kDone &&
+      stored.env_steps >= r.budget_steps && !options.restart) {
     if (!options.quiet) {
       std::fprintf(stderr, "run %s is done (%lld env steps); nothing to do\n", r.run_id.c_str(),
                    static_cast<long long>(stored.env_steps));
     }
     return core::kExitOk;
   }
-  const int64_t stored_iterations = static_cast<int64_t>(store.Iterations(r.run_id).size());
-  const bool has_rows = stored_iterations > 0 || stored.iterations > 0;
+  if (!stale.empty() && !options.rerun_stale) {
+    throw core::UsageError(fmt::format(
+        "run {} holds results of other results versions ({}); nothing was changed. Pass "
+        "--rerun-stale to move them to the archive tables (reports show them apart) and train "
+        "the run again",
+        r.run_id, stale));
+  }
+  int64_t stored_iterations = static_cast<int64_t>(store.Iterations(r.run_id).size());
+  bool has_rows = stored_iterations > 0 || stored.iterations > 0;
   if (options.restart && has_rows && r.budget_steps < stored.env_steps) {
     throw core::UsageError(fmt::format(
         "--restart with --steps {} would end before the {} env steps run {} has stored, and so "
@@ -453,6 +486,34 @@ int TrainRun(const RunOptions& options) {
   // temporary files of this host's dead writers (a kill during a checkpoint write)
   for (const std::string& c : candidates) core::RemoveStaleTemps(c);
 
+  // a stale run, under this trainer's lease: its checkpoints are renamed aside (they cannot be
+  // resumed), then its rows are moved to the archive tables in one transaction; a crash between
+  // the two leaves it stale, and the next --rerun-stale archives it then
+  if (!stale.empty()) {
+    const std::string archive =
+        core::StoredResultsVersions(core::ProvenanceField(stored.provenance, "results_version"),
+                                    stored.algo, stored.suite)
+            .Text();
+    for (const std::string& c : candidates) {
+      if (!std::filesystem::is_regular_file(c)) continue;
+      std::error_code ec;
+      std::filesystem::rename(c, c + ".stale", ec);
+      if (ec) {
+        throw core::RuntimeError(
+            fmt::format("cannot move the stale checkpoint {} aside: {}", c, ec.message()));
+      }
+    }
+    read_from.clear();
+    const std::string name = store.ArchiveRun(r.run_id, archive);
+    if (!options.quiet) {
+      std::fprintf(stderr, "run %s: stale results (%s) archived as '%s'; training it again\n",
+                   r.run_id.c_str(), stale.c_str(), name.c_str());
+    }
+    stored = *store.GetRun(r.run_id);
+    stored_iterations = 0;
+    has_rows = false;
+  }
+
   // without a checkpoint, only the rows of a first iteration may be redone: they are what a kill
   // between recording it and writing its checkpoint leaves, and the fresh state they are redone
   // from needs no file
@@ -474,6 +535,7 @@ int TrainRun(const RunOptions& options) {
   // marked failed
   const bool was_done = stored.status == db::RunStatus::kDone;
   const algorithms::AlgoConfig config{r.algo, r.preset, r.env, r.suite, r.settings, 0};
+  const core::ResultsVersions versions = core::CurrentResultsVersions(r.algo, r.suite);
   std::unique_ptr<Experiment> experiment;
   double wall0 = 0, cpu0 = 0;
   try {
@@ -482,7 +544,7 @@ int TrainRun(const RunOptions& options) {
       // a restart in progress is continued; any other checkpoint (or a damaged one) is set aside
       try {
         if (!read_from.empty())
-          staged = ReadCheckpoint(read_from, r.run_id, *experiment, wall0, cpu0);
+          staged = ReadCheckpoint(read_from, r.run_id, versions, *experiment, wall0, cpu0);
       } catch (const core::RuntimeError& e) {
         std::fprintf(stderr, "--restart: not resuming from %s: %s\n", read_from.c_str(), e.what());
       }
@@ -493,7 +555,7 @@ int TrainRun(const RunOptions& options) {
         if (has_rows) staged.replace_at = std::max<int64_t>(stored.env_steps, 1);
       }
     } else if (!read_from.empty()) {
-      staged = ReadCheckpoint(read_from, r.run_id, *experiment, wall0, cpu0);
+      staged = ReadCheckpoint(read_from, r.run_id, versions, *experiment, wall0, cpu0);
     }
   } catch (const std::exception& e) {
     if (!was_done) {
@@ -503,7 +565,7 @@ int TrainRun(const RunOptions& options) {
   }
   const bool staging = staged.replace_at > 0;
   if (r.budget_steps != stored.budget_steps) store.SetBudget(r.run_id, r.budget_steps);
-  store.SetProvenance(r.run_id, ProvenanceText());
+  store.SetProvenance(r.run_id, ProvenanceText(versions));
   // a finished run whose restart has not caught up yet stays what reports show
   if (staging && was_done) {
     store.SetStatus(r.run_id, db::RunStatus::kDone,
@@ -596,7 +658,7 @@ int TrainRun(const RunOptions& options) {
       } else {
         store.RecordIteration(r.run_id, rec);
       }
-      WriteCheckpoint(written_to, r.run_id, *experiment, wall, cpu, staged);
+      WriteCheckpoint(written_to, r.run_id, versions, *experiment, wall, cpu, staged);
       last_eval = result.eval.mean_return;
       if (!options.quiet) {
         progress.Update(
@@ -686,7 +748,8 @@ double EvaluateRun(const std::string& db_path, const std::string& run_id, int ep
                                       run->suite, run->settings, 0};
   auto experiment = BuildExperiment(config, run->seed, run->budget_steps, episodes);
   double wall = 0, cpu = 0;
-  ReadCheckpoint(run->checkpoint_path, run_id, *experiment, wall, cpu);
+  ReadCheckpoint(run->checkpoint_path, run_id, core::CurrentResultsVersions(run->algo, run->suite),
+                 *experiment, wall, cpu);
   const EvalResult eval = experiment->Evaluate(episodes);
   std::printf("%s %s seed %llu after %lld env steps: mean return %.3f ± %.3f over %d episodes\n",
               core::TerminalSafe(run->label).c_str(), run->env.c_str(),

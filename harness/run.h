@@ -30,6 +30,10 @@ struct RunOptions {
   // retrain from scratch even though results are stored: the stored rows stay (and are what
   // reports show) until the new attempt reaches the stored env steps, then are replaced at once
   bool restart = false;
+  // a run whose stored results are stale (other results versions of its core, algorithm or
+  // suite) is trained again after its rows are moved to the archive tables; without it such a
+  // run is refused (UsageError)
+  bool rerun_stale = false;
   int threads = 1;  // GEMM threads of this run (nn::SetGemmThreads)
   // a deadline in unix seconds of core::WallClock: the run stops at the iteration boundary
   // before an iteration that would end after it (predicted by the last iteration's wall time,
@@ -57,8 +61,10 @@ ResolvedRun ResolveRun(const RunOptions& options);
 int TrainRun(const RunOptions& options);
 
 // Checks a checkpoint's envelope (magic, format, checksum of the payload) and returns the
-// payload; core::RuntimeError naming `source` otherwise. Exposed for the fuzz target.
-std::string CheckpointPayload(std::string_view bytes, const std::string& source);
+// payload (and, if `format` is given, stores the format there: 4 or 5); core::RuntimeError
+// naming `source` otherwise. Exposed for the fuzz target.
+std::string CheckpointPayload(std::string_view bytes, const std::string& source,
+                              uint64_t* format = nullptr);
 
 // Re-evaluates the latest checkpoint of a stored run; prints and returns the mean return.
 // UsageError when `episodes` is below 1.

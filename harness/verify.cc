@@ -76,13 +76,17 @@ VerifyResult VerifyRun(const VerifyOptions& options) {
   db::Store store = db::Store::Open(options.db_path, read_only);
   const db::RunRecord run = *store.GetRun(out.run_id);
 
-  // the same bits need the same results version and the same matrix-product kernels
-  const std::string version = ProvenanceValue(run.provenance, "results_version", "1");
-  if (version != std::to_string(core::kResultsVersion)) {
+  // the same bits need the same results versions (of the run's components: core, its algorithm,
+  // its env's suite) and the same matrix-product kernels
+  const core::ResultsVersions current = core::CurrentResultsVersions(run.algo, run.suite);
+  const core::ResultsVersions stored = core::StoredResultsVersions(
+      core::ProvenanceField(run.provenance, "results_version"), run.algo, run.suite);
+  if (const std::string stale = core::StaleComponents(stored, current); !stale.empty()) {
     throw core::UsageError(fmt::format(
-        "run {} was computed under results version {}, this binary computes results version "
-        "{}: nothing to compare bit for bit; verify it with a binary of its own version",
-        out.run_id, version, core::kResultsVersion));
+        "run {} was computed under results versions {}, this binary computes {} for it ({}): "
+        "nothing to compare bit for bit; verify it with a binary of its own versions",
+        out.run_id, stored.unreadable.empty() ? stored.Text() : stored.unreadable, current.Text(),
+        stale));
   }
   const std::string backend =
       ProvenanceValue(run.provenance, "gemm_backend", "eigen 3.4.0 -march=x86-64-v3 threads=1");

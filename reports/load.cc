@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <map>
 #include <set>
 #include <tuple>
 
@@ -13,17 +14,34 @@
 namespace qwr::reports {
 namespace {
 
-// every sweep name the database knows: the sweeps table and the runs' sweep column
-std::vector<std::string> SweepNames(db::Store& store, const std::vector<db::RunRecord>& runs) {
+// every sweep name the database knows: the sweeps table and the sweeps runs belong to
+std::vector<std::string> SweepNames(db::Store& store) {
   std::set<std::string> names;
   for (const db::SweepRecord& s : store.Sweeps()) names.insert(s.name);
-  for (const db::RunRecord& r : runs) {
-    if (r.sweep) names.insert(*r.sweep);
-  }
+  for (const db::SweepMember& m : store.SweepMembers()) names.insert(m.sweep);
   return {names.begin(), names.end()};
 }
 
-RunRecord Convert(db::Store& store, const db::RunRecord& in) {
+// what a run was computed with, as a label suffix: empty for this binary's results versions
+std::string StaleTag(const std::vector<std::pair<std::string, std::string>>& provenance,
+                     const db::RunRecord& in) {
+  std::optional<std::string> value;
+  for (const auto& [k, v] : provenance) {
+    if (k == "results_version") value = v;
+  }
+  const core::ResultsVersions stored = core::StoredResultsVersions(value, in.algo, in.suite);
+  if (core::StaleComponents(stored, core::CurrentResultsVersions(in.algo, in.suite)).empty()) {
+    return "";
+  }
+  // one number (older code, or none at all: 1) reads as before the split, "results v2"
+  const bool single = !value || value->find(':') == std::string::npos;
+  return single ? "results v" + value.value_or("1") : "results " + *value;
+}
+
+// `evals`, `stats` and `episodes` are the run's rows (live or archived)
+RunRecord Convert(const db::RunRecord& in, const std::vector<db::EvalRecord>& evals,
+                  const std::vector<db::StatRecord>& stats,
+                  const std::vector<db::EpisodeRecord>& episodes) {
   RunRecord out;
   out.run_id = in.run_id;
   out.algo = in.algo;
@@ -36,35 +54,39 @@ RunRecord Convert(db::Store& store, const db::RunRecord& in) {
   out.message = in.message;
   out.settings = in.settings;
   out.provenance = SplitProvenance(in.provenance);
-  // runs of another results version never pool with this version's: they form groups of their
-  // own, labelled with their version (runs stored before the version existed are version 1)
-  std::string results_version = "1";
+  // runs of other results versions (of any of the run's components: core, its algorithm, its
+  // env's suite) never pool with this binary's: they form groups of their own, labelled with
+  // their versions (runs stored before the version existed are version 1)
+  out.results_version = "1";
   for (const auto& [k, v] : out.provenance) {
-    if (k == "results_version") results_version = v;
+    if (k == "results_version") out.results_version = v;
   }
-  out.results_version = results_version;
-  if (results_version != std::to_string(core::kResultsVersion)) {
-    out.label = fmt::format("{} [results v{}]", LabelOf(out), results_version);
+  if (const std::string tag = StaleTag(out.provenance, in); !tag.empty()) {
+    out.label = fmt::format("{} [{}]", LabelOf(out), tag);
   }
   out.wall_seconds = in.wall_seconds;
   out.cpu_seconds = in.cpu_seconds;
   out.budget = in.budget_steps;
-  for (const db::EvalRecord& e : store.Evals(in.run_id)) {
+  for (const db::EvalRecord& e : evals) {
     out.evals.push_back({e.env_steps, e.mean_return, e.std_return, e.wall_seconds});
   }
   std::stable_sort(out.evals.begin(), out.evals.end(), [](const EvalPoint& a, const EvalPoint& b) {
     return a.env_steps < b.env_steps;
   });
-  for (const db::StatRecord& s : store.IterationStats(in.run_id)) {
+  for (const db::StatRecord& s : stats) {
     out.iteration_stats.push_back({static_cast<int>(s.iteration), s.env_steps, s.key, s.value});
   }
   std::stable_sort(
       out.iteration_stats.begin(), out.iteration_stats.end(),
       [](const IterationStat& a, const IterationStat& b) { return a.iteration < b.iteration; });
-  for (const db::EpisodeRecord& e : store.Episodes(in.run_id)) {
+  for (const db::EpisodeRecord& e : episodes)
     out.episodes.push_back({e.env_steps, e.episode_return});
-  }
   return out;
+}
+
+RunRecord Convert(db::Store& store, const db::RunRecord& in) {
+  return Convert(in, store.Evals(in.run_id), store.IterationStats(in.run_id),
+                 store.Episodes(in.run_id));
 }
 
 }  // namespace
@@ -99,8 +121,12 @@ std::vector<std::pair<std::string, std::string>> SplitProvenance(std::string_vie
 ReportData LoadReportData(db::Store& store, const std::optional<std::string>& sweep) {
   ReportData data;
   const std::vector<db::RunRecord> all = store.Runs();
+  // the members of the sweep, each under the label it has there (a run started by hand and
+  // adopted by the sweep keeps its own label in `runs`)
+  std::map<std::string, std::string> label_in_sweep;
   if (sweep) {
-    const std::vector<std::string> names = SweepNames(store, all);
+    for (db::SweepMember& m : store.SweepMembers(sweep)) label_in_sweep[m.run_id] = m.label;
+    const std::vector<std::string> names = SweepNames(store);
     if (std::find(names.begin(), names.end(), *sweep) == names.end()) {
       if (names.empty()) {
         throw core::UsageError("unknown sweep '" + *sweep + "': " + store.path() +
@@ -111,8 +137,32 @@ ReportData LoadReportData(db::Store& store, const std::optional<std::string>& sw
     data.sweep = *sweep;
   }
   for (const db::RunRecord& r : all) {
-    if (sweep && r.sweep != sweep) continue;
-    data.runs.push_back(Convert(store, r));
+    if (!sweep) {
+      data.runs.push_back(Convert(store, r));
+      continue;
+    }
+    const auto member = label_in_sweep.find(r.run_id);
+    if (member == label_in_sweep.end()) continue;
+    db::RunRecord as_member = r;
+    as_member.label = member->second;
+    data.runs.push_back(Convert(store, as_member));
+  }
+  // archived attempts (a stale run's rows, moved aside before it was trained again) are shown
+  // apart: labelled as archived with their versions, under a run id of their own
+  for (const db::ArchivedRun& a : store.ArchivedRuns()) {
+    db::RunRecord run = a.run;
+    if (sweep) {
+      const auto member = label_in_sweep.find(run.run_id);
+      if (member == label_in_sweep.end()) continue;
+      run.label = member->second;
+    }
+    RunRecord out = Convert(run, store.ArchivedEvals(run.run_id, a.archive),
+                            store.ArchivedIterationStats(run.run_id, a.archive),
+                            store.ArchivedEpisodes(run.run_id, a.archive));
+    // the stale tag already names the versions; an archive of current versions says so too
+    out.label = fmt::format("{} [archived {}]", LabelOf(out), a.archive);
+    out.run_id = run.run_id + "@" + a.archive;
+    data.runs.push_back(std::move(out));
   }
   // runs computed with different matrix-product kernels or precision do not pool: when the
   // loaded runs used more than one, every run's label names its own (runs stored before the

@@ -19,7 +19,8 @@ namespace qwr::reports {
 // with '{' (a JSON provenance) is kept whole as ("provenance", text).
 std::vector<std::pair<std::string, std::string>> SplitProvenance(std::string_view text);
 
-// The runs of `sweep` (every run of the database when unset), ordered by suite, env, label,
+// The runs of `sweep` — its members in sweep_runs, each under the label it has in the sweep —
+// (every run of the database, under its own label, when unset), ordered by suite, env, label,
 // seed and run id (the report lists envs and labels in this order), each with its evaluations
 // (by env steps) and iteration statistics (by iteration). Throws
 // core::UsageError naming the valid sweep names if `sweep` is not a sweep of the database.

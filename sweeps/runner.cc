@@ -516,6 +516,7 @@ std::vector<std::string> QwrRunCommand(const Cell& cell, const RunCommandOptions
   }
   if (options.stop_at)
     argv.insert(argv.end(), {"--stop-at", fmt::format("{:.3f}", *options.stop_at)});
+  if (options.rerun_stale) argv.push_back("--rerun-stale");
   return argv;
 }
 

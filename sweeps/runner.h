@@ -88,10 +88,12 @@ struct RunCommandOptions {
   std::string sweep;              // --sweep: the sweep's name
   std::string checkpoint_dir;     // --checkpoint-dir; empty: qwr's default
   std::optional<double> stop_at;  // --stop-at (unix seconds): the sweep's deadline
+  bool rerun_stale = false;       // --rerun-stale
 };
 
 // The argv of `qwr run` for a cell: --algo, --env, --preset (when set), one --set k=v per
-// override, --seed, --steps, --db, --label, --sweep, --checkpoint-dir and --stop-at (when set).
+// override, --seed, --steps, --db, --label, --sweep, --checkpoint-dir and --stop-at (when set)
+// and --rerun-stale (when set).
 std::vector<std::string> QwrRunCommand(const Cell& cell, const RunCommandOptions& options);
 
 // Runs the cells; returns when every cell finished or, after SIGINT/SIGTERM (forwarded to the

@@ -120,6 +120,10 @@ void AddRunFlags(CLI::App* sub, harness::RunOptions& o, RunFlagText& t) {
   sub->add_flag("--restart", o.restart,
                 "train from scratch; stored results stay until the new attempt catches up, then "
                 "are replaced at once");
+  sub->add_flag("--rerun-stale", o.rerun_stale,
+                "when the stored results are stale (other results versions of the run's core, "
+                "algorithm or env suite), move them to the archive tables and train the run "
+                "again (without it such a run is refused)");
   sub->add_flag("--quiet", o.quiet, "no progress output");
   sub->add_option("--stop-at", t.stop_at,
                   "deadline in unix seconds: stop at the iteration boundary before an iteration "

@@ -9,6 +9,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "core/clock.h"
@@ -83,16 +84,37 @@ struct StoredCells {
         std::optional<db::RunRecord> run = store.GetRun(c.run_id);
         if (!run) continue;
         auto it = out.runs.find(c.run_id);
-        const bool further = it == out.runs.end() || Done(*run, c) > Done(it->second.first, c) ||
-                             run->env_steps > it->second.first.env_steps;
+        // a current run before a stale one, a done one before one that is not, then the furthest
+        const bool further =
+            it == out.runs.end() ||
+            std::make_tuple(Stale(*run).empty(), Done(*run, c), run->env_steps) >
+                std::make_tuple(Stale(it->second.first).empty(), Done(it->second.first, c),
+                                it->second.first.env_steps);
         if (further) out.runs[c.run_id] = {std::move(*run), path};
       }
     }
     return out;
   }
 
+  // why the run's results are stale (computed under other results versions of its core,
+  // algorithm or suite than this binary's); empty when current or nothing is computed yet
+  static std::string Stale(const db::RunRecord& run) {
+    if (run.iterations == 0 && run.env_steps == 0) return "";
+    return core::StaleComponents(
+        core::StoredResultsVersions(core::ProvenanceField(run.provenance, "results_version"),
+                                    run.algo, run.suite),
+        core::CurrentResultsVersions(run.algo, run.suite));
+  }
+
+  // done at this binary's results versions: a stale run is never done
   static bool Done(const db::RunRecord& run, const sweeps::Cell& c) {
-    return run.status == db::RunStatus::kDone && run.env_steps >= c.budget_steps;
+    return run.status == db::RunStatus::kDone && run.env_steps >= c.budget_steps &&
+           Stale(run).empty();
+  }
+
+  bool IsStale(const sweeps::Cell& c) const {
+    const db::RunRecord* run = Find(c);
+    return run != nullptr && !Stale(*run).empty();
   }
 
   const db::RunRecord* Find(const sweeps::Cell& c) const {
@@ -110,7 +132,7 @@ struct StoredCells {
 // --stale-lease-seconds)
 constexpr double kLiveLeaseSeconds = 120;
 
-// "done", "running k/N", "partial k/N" or "todo", in the words of `qwr sweep --dry-run`
+// "done", "running k/N", "partial k/N", "stale" or "todo", in the words of `qwr sweep --dry-run`
 std::string CellState(const StoredCells& stored, const sweeps::Cell& c, double now) {
   const db::RunRecord* run = stored.Find(c);
   if (run == nullptr) return "todo";
@@ -118,6 +140,7 @@ std::string CellState(const StoredCells& stored, const sweeps::Cell& c, double n
   const int64_t total = harness::IterationsFor(c.settings, c.budget_steps);
   const bool live = !run->lease_host.empty() && now - run->lease_heartbeat < kLiveLeaseSeconds;
   if (live) return fmt::format("running {}/{}", run->iterations, total);
+  if (!StoredCells::Stale(*run).empty()) return "stale";
   if (run->iterations > 0) return fmt::format("partial {}/{}", run->iterations, total);
   return "todo";
 }
@@ -127,7 +150,8 @@ double SecondsLeft(const harness::CostModel& cost, const StoredCells& stored,
                    const sweeps::Cell& c) {
   const db::RunRecord* run = stored.Find(c);
   const int64_t total = harness::IterationsFor(c.settings, c.budget_steps);
-  const int64_t done = run == nullptr ? 0 : std::min(run->iterations, total);
+  const int64_t done =
+      run == nullptr || !StoredCells::Stale(*run).empty() ? 0 : std::min(run->iterations, total);
   if (run != nullptr && StoredCells::Done(*run, c)) return 0;
   return static_cast<double>(total - done) *
          cost.PerIteration(c.label, c.env, c.algo, c.preset).seconds_per_iteration;
@@ -186,6 +210,7 @@ struct SweepFlags {
   std::vector<std::string> only;     // --only key=v1,v2 (repeatable)
   std::vector<std::string> done_in;  // --done-in DB (repeatable): cells done there are skipped
   std::string deadline;              // --deadline DURATION (wall time from now)
+  bool rerun_stale = false;          // --rerun-stale: archive and retrain stale cells
 };
 
 int RunSweep(const SweepFlags& f) {
@@ -222,14 +247,21 @@ int RunSweep(const SweepFlags& f) {
     return 0;
   }
 
-  // the sweep's text is kept with its runs
+  // the sweep's text is kept with its runs, and every cell the database already holds becomes a
+  // member of the sweep under the cell's label, however it was started (a hand `qwr run` of the
+  // same settings and seed is the same run) and whether or not it is done
   {
     db::Store store = db::Store::Open(f.db);
+    db::Transaction tx(store);
     db::SweepRecord record;
     record.name = plan.name;
     record.file_path = Absolute(f.file);
     record.spec = core::ReadFile(f.file);
     store.UpsertSweep(record);
+    for (const sweeps::Cell& c : plan.cells) {
+      if (store.GetRun(c.run_id)) store.AddSweepMember(c.run_id, plan.name, c.label);
+    }
+    tx.Commit();
   }
 
   if (!f.slurm_dir.empty()) {
@@ -247,10 +279,29 @@ int RunSweep(const SweepFlags& f) {
   }
 
   const StoredCells stored = StoredCells::Read(databases, plan);
+  // stale cells (their results computed under other results versions) are reported; they are
+  // retrained only with --rerun-stale (their rows archived first, by the trainer), otherwise
+  // skipped: retraining costs core-hours and is the user's decision
+  {
+    std::vector<std::string> stale;
+    for (const sweeps::Cell& c : plan.cells) {
+      if (!stored.IsStale(c)) continue;
+      stale.push_back(fmt::format("  {} {} seed {} (run {}): {}", core::TerminalSafe(c.label),
+                                  c.env, c.seed, c.run_id, StoredCells::Stale(*stored.Find(c))));
+    }
+    if (!stale.empty()) {
+      fmt::print(stderr, "{} stale cell{} (results of other results versions){}:\n{}\n",
+                 stale.size(), stale.size() == 1 ? "" : "s",
+                 f.rerun_stale ? ", archived and trained again"
+                               : ", skipped; pass --rerun-stale to archive and retrain them",
+                 fmt::join(stale, "\n"));
+    }
+  }
   sweeps::RunCommandOptions command;
   command.qwr_binary = SelfPath();
   command.db = Absolute(f.db);
   command.sweep = plan.name;
+  command.rerun_stale = f.rerun_stale;
   if (!f.checkpoint_dir.empty()) command.checkpoint_dir = Absolute(f.checkpoint_dir);
 
   sweeps::RunnerOptions options;
@@ -258,7 +309,9 @@ int RunSweep(const SweepFlags& f) {
   options.retries = retries;
   options.log_dir = f.log_dir.empty() ? command.db + ".logs/" + plan.name : f.log_dir;
   options.command = [command](const sweeps::Cell& c) { return sweeps::QwrRunCommand(c, command); };
-  options.is_done = [&stored](const sweeps::Cell& c) { return stored.IsDone(c); };
+  options.is_done = [&stored, &f](const sweeps::Cell& c) {
+    return stored.IsDone(c) || (!f.rerun_stale && stored.IsStale(c));
+  };
   if (deadline) {
     command.stop_at = deadline;
     options.command = [command](const sweeps::Cell& c) {
@@ -292,6 +345,10 @@ void AddSweep(CLI::App& app) {
                   "wall time from now (e.g. 45m, 2h, 1h30m): start only the cells predicted to "
                   "end by then, and stop running ones at an iteration boundary when it comes "
                   "(exit 75, resumable)");
+  sub->add_flag("--rerun-stale", f->rerun_stale,
+                "train stale cells again (results of other results versions of their core, "
+                "algorithm or env suite), after moving their rows to the archive tables; without "
+                "it stale cells are listed and skipped");
   sub->add_option("--log-dir", f->log_dir, "per-cell logs (default: <db>.logs/<sweep>)");
   sub->add_option("--checkpoint-dir", f->checkpoint_dir,
                   "checkpoint folder of the cells (default: qwr run's)");

@@ -5,6 +5,8 @@
 
 #include "common.h"
 #include "core/error.h"
+#include "core/provenance.h"
+#include "envs/registry.h"
 
 namespace qwr::testing {
 namespace {
@@ -133,6 +135,20 @@ TEST_CASE("Every algorithm rejects unknown parameters and out-of-range values") 
         core::UsageError);
     CHECK_THROWS_AS(algorithms::Resolve(algo, "no_such_preset", "PointMass", "toy", {}),
                     core::UsageError);
+  }
+}
+
+// issue 21: a run's results versions are its core's, its algorithm's and its env suite's; a
+// registered name without a version would make every run of it stale
+TEST_CASE("Every registered algorithm and env suite has a results version") {
+  for (const std::string& algo : algorithms::AlgoNames()) {
+    INFO(algo);
+    CHECK(core::ComponentResultsVersion(algo) > 0);
+  }
+  for (const std::string& env : envs::EnvNames()) {
+    const std::string suite = envs::MakeEnv(env)->spec().suite;
+    INFO(env << " of suite " << suite);
+    CHECK(core::ComponentResultsVersion(suite) > 0);
   }
 }
 

@@ -1,8 +1,9 @@
 // Fixed-seed regression: the exact evaluation returns and parameter hash of short QWR, AWR
 // (quick, peng, trax) and Random runs on Hopper, Breakout and ChainContinuous. A refactor that
 // must not change results keeps every value here bit for bit; a change that alters what a run
-// computes fails this test, and then bumps kResultsVersion (core/provenance.h) and regenerates
-// the values.
+// computes fails this test, and then bumps the results version of the component it changed
+// (core/provenance.h: kCoreResultsVersion or kComponentResultsVersions) and regenerates the
+// values.
 //
 // Regenerate (prints the table below in source form, then checks as usual):
 //   QWR_REGRESSION_PRINT=1 build/tests/claims/claims_tests "Short fixed-seed runs*"

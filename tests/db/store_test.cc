@@ -68,7 +68,10 @@ uint64_t ContentHash(const std::string& path) {
       {"evals", "run_id, env_steps"},
       {"iteration_stats", "run_id, iteration, key"},
       {"episodes", "run_id, episode"},
-      {"sweeps", "name"}};
+      {"sweeps", "name"},
+      {"sweep_runs", "sweep, run_id"},
+      {"archived_runs", "run_id, archive"},
+      {"archived_evals", "run_id, archive, env_steps"}};
   for (const auto& [table, key] : tables) {
     h.Add(table);
     sqlite3_stmt* stmt = nullptr;
@@ -740,6 +743,171 @@ TEST_CASE("ExportCsv writes text that looks like a formula with a leading apostr
   // a negative number stays a number; a key that is text becomes text
   CHECK_THAT(stats_csv, Catch::Contains(",'+cmd,-0.5\r\n"));
   CHECK_THAT(stats_csv, Catch::Contains(",-2,1\r\n"));
+}
+
+// ---- issue 21: sweep membership and archives ----
+
+namespace {
+
+// turns a new database into one of schema 1, as qwr wrote it before schema 2: the tables of
+// schema 1 are untouched by later migrations, so dropping the later ones is that database
+void MakeSchema1(const std::string& path) {
+  RawExec(path,
+          "DROP TABLE archived_episodes; DROP TABLE archived_iteration_stats; "
+          "DROP TABLE archived_evals; DROP TABLE archived_iterations; DROP TABLE archived_runs; "
+          "DROP TABLE sweep_runs; PRAGMA user_version = 1;");
+}
+
+}  // namespace
+
+TEST_CASE("A schema-1 database migrates forward: membership from runs.sweep and label, archives") {
+  const std::string path = TempDir("migrate1") + "/qwr.db";
+  RunRecord a = MakeRun("A", 1);
+  a.sweep = "grid";
+  a.label = "QWR-LSE";
+  const RunRecord b = MakeRun("B", 1);  // in no sweep
+  {
+    Store store = Store::Open(path);
+    store.UpsertRun(a);
+    store.UpsertRun(b);
+  }
+  MakeSchema1(path);
+  // read-only: the old schema is read as it is, membership derived, no archives, nothing changed
+  {
+    Store ro = Store::Open(path, {.read_only = true});
+    CHECK(ro.schema() == 1);
+    const std::vector<SweepMember> members = ro.SweepMembers();
+    REQUIRE(members.size() == 1);
+    CHECK(members[0].run_id == a.run_id);
+    CHECK(members[0].label == "QWR-LSE");
+    CHECK(ro.ListRuns({.sweep = "grid"}).size() == 1);
+    CHECK(ro.ArchivedRuns().empty());
+    CHECK(ro.TableCounts().count("sweep_runs") == 0);
+  }
+  CHECK(RawQuery(path, "PRAGMA user_version") == "1");
+  // a writing open migrates it
+  Store store = Store::Open(path);
+  CHECK(store.UserVersion() == kSchemaVersion);
+  CHECK(store.schema() == kSchemaVersion);
+  const std::vector<SweepMember> members = store.SweepMembers("grid");
+  REQUIRE(members.size() == 1);
+  CHECK(members[0].run_id == a.run_id);
+  CHECK(members[0].label == "QWR-LSE");
+  CHECK(store.TableCounts().at("archived_runs") == 0);
+  CHECK(store.IntegrityCheck() == "ok");
+}
+
+TEST_CASE("A run belongs to several sweeps, each with its own label") {
+  const std::string path = TempDir("members") + "/qwr.db";
+  Store store = Store::Open(path);
+  RunRecord hand = MakeRun("Hopper", 0);
+  hand.label = "qwr-quick";  // a hand `qwr run`: no sweep
+  store.UpsertRun(hand);
+  CHECK(store.SweepMembers().empty());
+  CHECK(store.ListRuns({.sweep = "quick"}).empty());
+  store.AddSweepMember(hand.run_id, "quick", "QWR-LSE");
+  // a sweep child's upsert of the same run adds its own sweep, the row stays as it was
+  RunRecord child = hand;
+  child.label = "QWR paper";
+  child.sweep = "paper";
+  CHECK(store.UpsertRun(child).label == "qwr-quick");
+  const std::vector<SweepMember> members = store.SweepMembers();
+  REQUIRE(members.size() == 2);
+  CHECK(members[0].sweep == "paper");
+  CHECK(members[0].label == "QWR paper");
+  CHECK(members[1].sweep == "quick");
+  CHECK(members[1].label == "QWR-LSE");
+  CHECK(store.ListRuns({.sweep = "quick"}).size() == 1);
+  CHECK(store.ListRuns({.sweep = "paper"}).size() == 1);
+  // a relabelled cell: the membership follows the sweep's label
+  store.AddSweepMember(hand.run_id, "quick", "QWR-LSE v2");
+  CHECK(store.SweepMembers("quick").at(0).label == "QWR-LSE v2");
+  CHECK_THROWS_AS(store.AddSweepMember("missing", "quick", "x"), core::RuntimeError);
+}
+
+TEST_CASE("ArchiveRun moves every stored row to the archive tables and resets the run") {
+  const std::string path = TempDir("archive") + "/qwr.db";
+  Store store = Store::Open(path);
+  RunRecord run = MakeRun("Toy", 1);
+  run.sweep = "grid";
+  store.UpsertRun(run);
+  store.SetProvenance(run.run_id, "results_version=2\n");
+  store.RecordIteration(run.run_id, MakeIteration(1));
+  store.RecordIteration(run.run_id, MakeIteration(2));
+  store.SetStatus(run.run_id, RunStatus::kDone);
+  const auto before = store.TableCounts();
+  const std::vector<EvalRecord> evals = store.Evals(run.run_id);
+  CHECK(store.ArchiveRun(run.run_id, "core:2,qwr:2,toy:2") == "core:2,qwr:2,toy:2");
+  const auto after = store.TableCounts();
+  // moved, not deleted
+  for (const char* table : {"iterations", "evals", "iteration_stats", "episodes"}) {
+    INFO(table);
+    CHECK(after.at(table) == 0);
+    CHECK(after.at(std::string("archived_") + table) == before.at(table));
+  }
+  CHECK(after.at("runs") == 1);
+  CHECK(after.at("sweep_runs") == 1);  // membership is the run's, not the attempt's
+  const RunRecord reset = *store.GetRun(run.run_id);
+  CHECK(reset.status == RunStatus::kPending);
+  CHECK(reset.env_steps == 0);
+  CHECK(reset.iterations == 0);
+  CHECK(reset.provenance.empty());
+  CHECK(reset.checkpoint_path.empty());
+  const std::vector<ArchivedRun> archived = store.ArchivedRuns();
+  REQUIRE(archived.size() == 1);
+  CHECK(archived[0].run.status == RunStatus::kDone);
+  CHECK(archived[0].run.env_steps == 2000);
+  CHECK(archived[0].run.provenance == "results_version=2\n");
+  const std::vector<EvalRecord> kept = store.ArchivedEvals(run.run_id, archived[0].archive);
+  REQUIRE(kept.size() == evals.size());
+  CHECK(kept[1].mean_return == evals[1].mean_return);
+  CHECK(store.ArchivedIterationStats(run.run_id, archived[0].archive).size() == 4);
+  CHECK(store.ArchivedEpisodes(run.run_id, archived[0].archive).size() == 2);
+  // a second archive under the same name gets a name of its own
+  store.RecordIteration(run.run_id, MakeIteration(1));
+  CHECK(store.ArchiveRun(run.run_id, "core:2,qwr:2,toy:2") == "core:2,qwr:2,toy:2#2");
+  CHECK(store.ArchivedRuns().size() == 2);
+  CHECK_THROWS_AS(store.ArchiveRun("missing", "x"), core::RuntimeError);
+  CHECK(store.IntegrityCheck() == "ok");
+}
+
+TEST_CASE("Merge copies membership and archives, and reads a schema-1 shard as migrated") {
+  const std::string dir = TempDir("merge_members");
+  const std::string old_shard = dir + "/old.db";
+  const std::string new_shard = dir + "/new.db";
+  RunRecord a = MakeRun("A", 1);
+  a.sweep = "grid";
+  a.label = "QWR-LSE";
+  {
+    Store shard = Store::Open(old_shard);
+    shard.UpsertRun(a);
+    shard.RecordIteration(a.run_id, MakeIteration(1));
+  }
+  MakeSchema1(old_shard);
+  const RunRecord b = MakeRun("B", 1);
+  {
+    Store shard = Store::Open(new_shard);
+    shard.UpsertRun(b);
+    shard.AddSweepMember(b.run_id, "grid", "AWR");
+    shard.AddSweepMember(b.run_id, "other", "AWR other");
+    shard.RecordIteration(b.run_id, MakeIteration(1));
+    shard.ArchiveRun(b.run_id, "old");
+    shard.RecordIteration(b.run_id, MakeIteration(1));
+  }
+  const std::string main_path = dir + "/main.db";
+  Store main = Store::Open(main_path);
+  main.Merge({old_shard, new_shard});
+  CHECK(RawQuery(old_shard, "PRAGMA user_version") == "1");  // a shard is only read
+  const std::vector<SweepMember> grid = main.SweepMembers("grid");
+  REQUIRE(grid.size() == 2);
+  CHECK(main.SweepMembers("other").size() == 1);
+  const auto counts = main.TableCounts();
+  CHECK(counts.at("archived_runs") == 1);
+  CHECK(counts.at("archived_evals") == 1);
+  CHECK(counts.at("evals") == 2);
+  const uint64_t hash = ContentHash(main_path);
+  main.Merge({new_shard, old_shard});
+  CHECK(ContentHash(main_path) == hash);
 }
 
 }  // namespace qwr::db

@@ -201,21 +201,21 @@ std::string CheckpointState(const std::string& path) {
   core::Reader in(payload, path);
   const std::string run_id = in.Str();
   const std::string version = in.Str();
-  in.I64();  // results version
+  const std::string results_versions = in.Str();
   in.F64();
   in.F64();
   const std::string backend = in.Str();
   in.Tag("staged");
   CHECK(in.I64() == 0);
   CHECK(in.U64() == 0);
-  const size_t header =
-      (8 + run_id.size()) + (8 + version.size()) + 8 + 16 + (8 + backend.size()) + (8 + 6) + 16;
+  const size_t header = (8 + run_id.size()) + (8 + version.size()) + (8 + results_versions.size()) +
+                        16 + (8 + backend.size()) + (8 + 6) + 16;
   REQUIRE(payload.size() > header);
   return payload.substr(header);
 }
 
 // A checkpoint file around `payload` (what the harness writes: magic, format, checksum).
-std::string CheckpointFile(const std::string& payload, uint64_t format = 4) {
+std::string CheckpointFile(const std::string& payload, uint64_t format = 5) {
   core::Writer out;
   out.Tag("qwr-checkpoint");
   out.U64(format);
@@ -646,39 +646,52 @@ TEST_CASE("A checkpoint of another run or a truncated checkpoint exits 1 and rec
     core::Reader in(payload, ckpt_a);
     const std::string run_id = in.Str();
     const std::string version = in.Str();
-    const int64_t results_version = in.I64();
+    const std::string results_versions = in.Str();  // "core:3,qwr:3,toy:3"
     const double wall = in.F64(), cpu = in.F64();
     const std::string backend = in.Str();
-    const size_t rest_at =
-        (8 + run_id.size()) + (8 + version.size()) + 8 + 16 + (8 + backend.size());
+    const size_t rest_at = (8 + run_id.size()) + (8 + version.size()) +
+                           (8 + results_versions.size()) + 16 + (8 + backend.size());
     const std::string rest = payload.substr(rest_at);
-    enum Change { kResultsVersion, kFormat, kCodeVersion, kBackend };
-    for (const Change change : {kResultsVersion, kFormat, kBackend, kCodeVersion}) {
+    // kComponent: the algorithm's version differs; kLegacy*: format 4's one number, which stands
+    // for every component (this binary's core version resumes, another does not)
+    enum Change { kComponent, kLegacyOther, kFormat, kCodeVersion, kBackend, kLegacySame };
+    for (const Change change :
+         {kComponent, kLegacyOther, kFormat, kBackend, kCodeVersion, kLegacySame}) {
       INFO("change " << int(change));
+      const bool legacy = change == kLegacyOther || change == kLegacySame;
       core::Writer out;
       out.Str(run_id);
       out.Str(change == kCodeVersion ? version + "-other" : version);
-      out.I64(change == kResultsVersion ? results_version + 1 : results_version);
+      if (legacy) {
+        out.I64(core::kCoreResultsVersion + (change == kLegacyOther ? 1 : 0));
+      } else {
+        std::string v = results_versions;
+        if (change == kComponent) v.replace(v.find(",qwr:"), 5, ",qwr:9");
+        out.Str(v);
+      }
       out.F64(wall);
       out.F64(cpu);
       out.Str(change == kBackend ? "eigen 0.0 -march=other threads=1" : backend);
       out.Raw(rest.data(), rest.size());
-      const std::string file = CheckpointFile(out.bytes(), /*format=*/change == kFormat ? 5 : 4);
+      const std::string file = CheckpointFile(out.bytes(), /*format=*/change == kFormat ? 6
+                                                           : legacy                     ? 4
+                                                                                        : 5);
       core::WriteFileAtomic(ckpt_a, file);
       const Outcome again = RunQwr(QwrArgs(db, 1000, /*seed=*/1), dir);
       INFO(again.err);
       db::Store store = db::Store::Open(db);
       CHECK(again.signal == 0);
-      if (change == kCodeVersion) {
-        // the code version is informational: a binary of the same results version resumes
+      if (change == kCodeVersion || change == kLegacySame) {
+        // the code version is informational: a binary of the same results versions resumes
         CHECK(again.exit_code == 0);
         CHECK(store.Evals(id_a).size() == 2);
         continue;
       }
       CHECK(again.exit_code == 1);
-      CHECK(again.err.find(change == kFormat    ? "format"
-                           : change == kBackend ? "GEMM backend 'eigen 0.0 -march=other"
-                                                : "results version") != std::string::npos);
+      CHECK(again.err.find(change == kFormat      ? "format"
+                           : change == kBackend   ? "GEMM backend 'eigen 0.0 -march=other"
+                           : change == kComponent ? "qwr 93 (this binary computes 3)"
+                                                  : "results versions") != std::string::npos);
       CHECK(store.Evals(id_a).size() == 1);
       CHECK(Slurp(ckpt_a) == file);
     }
@@ -688,7 +701,8 @@ TEST_CASE("A checkpoint of another run or a truncated checkpoint exits 1 and rec
     core::Reader in(payload, ckpt_a);
     const std::string run_id = in.Str();
     const std::string version = in.Str();
-    const int64_t results_version = in.I64();
+    in.Str();  // the results versions: format 3 has this binary's one number
+    const int64_t results_version = core::kCoreResultsVersion;
     const double wall = in.F64(), cpu = in.F64();
     const std::string backend = in.Str();
     in.Tag("staged");
@@ -905,11 +919,12 @@ std::vector<std::string> With(std::vector<std::string> args, const std::vector<s
 int64_t StagedUntil(const std::string& path) {
   const std::string payload = CheckpointPayload(core::ReadFile(path), path);
   core::Reader in(payload, path);
-  in.Str();
-  in.Str();
-  in.I64();
+  in.Str();  // run id
+  in.Str();  // code version
+  in.Str();  // results versions
   in.F64();
   in.F64();
+  in.Str();  // GEMM backend
   in.Tag("staged");
   return in.I64();
 }

@@ -127,11 +127,25 @@ TEST_CASE("verify retrains a stored run and finds every kind of changed row", "[
     Sql(db, "UPDATE episodes SET length = length + 1 WHERE episode = 0");
     CHECK_THAT(Verify(db, id).difference, Catch::Contains("training episode 0 stored"));
   }
-  SECTION("another results version or backend is refused, naming it") {
+  SECTION("another results version is refused, naming it") {
+    // as older code stored it: one number for every component
     Sql(db,
-        "UPDATE runs SET provenance = replace(provenance, 'results_version=', "
-        "'results_version=9')");
-    CHECK_THROWS_WITH(Verify(db, id), Catch::Contains("was computed under results version 9"));
+        "UPDATE runs SET provenance = replace(provenance, 'results_version=core:3,', "
+        "'results_version=2\nold=')");
+    CHECK_THROWS_WITH(Verify(db, id), Catch::Contains("was computed under results versions "
+                                                      "core:2,qwr:2,"));
+  }
+  SECTION("another version of one component is refused, naming the component") {
+    Sql(db,
+        "UPDATE runs SET provenance = replace(provenance, ',qwr:3,', "
+        "',qwr:2,')");
+    CHECK_THROWS_WITH(Verify(db, id), Catch::Contains("qwr 2 (this binary computes 3)"));
+  }
+  SECTION("the single results version of older code stands for every component") {
+    Sql(db,
+        "UPDATE runs SET provenance = replace(provenance, 'results_version=core:3,', "
+        "'results_version=3\nold=')");
+    CHECK(Verify(db, id).difference.empty());
   }
   SECTION("another backend is refused") {
     Sql(db,

@@ -69,7 +69,7 @@ void AddRun(db::Store& store, const std::string& env, const std::string& label, 
   r.sweep = sweep;
   store.UpsertRun(r);
   store.SetProvenance(r.run_id,
-                      "results_version=" + std::to_string(core::kResultsVersion) +
+                      "results_version=" + std::to_string(core::kCoreResultsVersion) +
                           "\ncode_version=abc123\nflags=-O2 -DX=1\n\ncpu_model=TestCPU\n");
   store.SetStatus(r.run_id, db::RunStatus::kRunning);
   for (size_t i = 0; i < returns.size(); ++i) {
@@ -159,12 +159,12 @@ TEST_CASE("The loader maps every stored field of a run") {
   CHECK(maze->wall_seconds == 31.0);
   CHECK(maze->cpu_seconds == 24.0);
   const std::vector<std::pair<std::string, std::string>> provenance = {
-      {"results_version", std::to_string(core::kResultsVersion)},
+      {"results_version", std::to_string(core::kCoreResultsVersion)},
       {"code_version", "abc123"},
       {"flags", "-O2 -DX=1"},
       {"cpu_model", "TestCPU"}};
   CHECK(maze->provenance == provenance);
-  CHECK(maze->results_version == std::to_string(core::kResultsVersion));
+  CHECK(maze->results_version == std::to_string(core::kCoreResultsVersion));
   REQUIRE(maze->evals.size() == 3);
   CHECK(maze->evals[1].env_steps == 2000);
   CHECK(maze->evals[1].mean_return == 18.0);
@@ -290,7 +290,8 @@ TEST_CASE("The training-episode score covers the episodes that ended in the last
       r.settings = "x=1\n";
       r.budget_steps = 30000;
       store.UpsertRun(r);
-      store.SetProvenance(id, "results_version=" + std::to_string(core::kResultsVersion) + "\n");
+      store.SetProvenance(id,
+                          "results_version=" + std::to_string(core::kCoreResultsVersion) + "\n");
       store.SetStatus(id, db::RunStatus::kRunning);
       db::IterationRecord it;
       it.iteration = 1;
@@ -381,7 +382,7 @@ TEST_CASE("Runs of another results version form groups of their own, labelled by
 TEST_CASE("Runs of different GEMM backends or precisions are labelled apart, one backend is not") {
   const fs::path dir = TempDir("load_backends");
   fs::create_directories(dir);
-  const std::string version = "results_version=" + std::to_string(core::kResultsVersion) + "\n";
+  const std::string version = "results_version=" + std::to_string(core::kCoreResultsVersion) + "\n";
   {
     db::Store store = db::Store::Open((dir / "one.sqlite").string());
     for (uint64_t seed : {0, 1}) {

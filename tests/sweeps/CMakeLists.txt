@@ -42,3 +42,10 @@ add_test(NAME "sweeps: an entry without a preset runs the algorithm's declared d
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/default_preset.sh $<TARGET_FILE:qwr>)
 set_tests_properties("sweeps: an entry without a preset runs the algorithm's declared defaults"
                      PROPERTIES TIMEOUT 120 LABELS sweeps)
+
+# issue 21 items 3 and 4: a sweep adopts a hand run; a run whose results_version the test rewrites
+# is stale everywhere, and --rerun-stale archives and retrains it
+add_test(NAME "sweeps: a sweep adopts a hand run; a stale run is reported, refused, archived and retrained"
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/adopt_stale.sh $<TARGET_FILE:qwr> ${PROJECT_SOURCE_DIR})
+set_tests_properties("sweeps: a sweep adopts a hand run; a stale run is reported, refused, archived and retrained"
+                     PROPERTIES TIMEOUT 120 LABELS sweeps)

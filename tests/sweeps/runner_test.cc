@@ -344,6 +344,16 @@ TEST_CASE("A cell becomes a qwr run command line with its overrides as --set fla
                                              "--checkpoint-dir",
                                              "ck"};
   CHECK(QwrRunCommand(c, {"/bin/qwr", "r.sqlite", "quick", "ck"}) == expected);
+  // a sweep with --rerun-stale passes it on (issue 21)
+  RunCommandOptions rerun;
+  rerun.qwr_binary = "/bin/qwr";
+  rerun.db = "r.sqlite";
+  rerun.sweep = "quick";
+  rerun.checkpoint_dir = "ck";
+  rerun.rerun_stale = true;
+  std::vector<std::string> with_flag = expected;
+  with_flag.push_back("--rerun-stale");
+  CHECK(QwrRunCommand(c, rerun) == with_flag);
   // an empty preset is the declared defaults, never qwr run's own default preset (issue 22)
   c.preset.clear();
   const auto no_preset = QwrRunCommand(c, {"/bin/qwr", "r.sqlite", "quick", ""});

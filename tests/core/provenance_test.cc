@@ -26,8 +26,11 @@ TEST_CASE("A stored results_version maps to per-component versions") {
   CHECK_FALSE(
       StaleComponents(StoredResultsVersions(std::string("core:3,qwr:3"), "qwr", "mujoco"), current)
           .empty());
-  const ResultsVersions junk = StoredResultsVersions(std::string("93core:3"), "qwr", "mujoco");
-  CHECK(junk.unreadable == "93core:3");
+  CHECK_FALSE(
+      StaleComponents(StoredResultsVersions(std::string("93core:3"), "qwr", "mujoco"), current)
+          .empty());
+  const ResultsVersions junk = StoredResultsVersions(std::string("3x"), "qwr", "mujoco");
+  CHECK(junk.unreadable == "3x");
   CHECK_THAT(StaleComponents(junk, current), Catch::Contains("unreadable"));
 }
 

@@ -28,6 +28,7 @@ RunRecord Convert(db::Store& store, const db::RunRecord& in) {
   out.run_id = in.run_id;
   out.algo = in.algo;
   out.label = in.label;
+  out.sweep = in.sweep.value_or("");
   out.preset = in.preset;
   out.env = in.env;
   out.suite = in.suite;

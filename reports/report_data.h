@@ -37,6 +37,7 @@ struct RunRecord {
   std::string run_id;
   std::string algo;    // registry name, e.g. "qwr", "awr", "random"
   std::string label;   // the name shown in the report, e.g. "QWR-LSE" (empty: algo is used)
+  std::string sweep;   // the sweep that created the run (empty: none, e.g. `qwr train --db`)
   std::string preset;  // e.g. "paper"
   std::string env;     // e.g. "Hopper"
   std::string suite;   // "mujoco", "minatar", "toy", ...
@@ -53,6 +54,10 @@ struct RunRecord {
   std::vector<EvalPoint> evals;                // in increasing env_steps
   std::vector<IterationStat> iteration_stats;  // in increasing iteration
   std::vector<TrainingEpisode> episodes;       // in the order they ended
+  // set by SplitConfigurations (reports/configuration.h): the label before a configuration
+  // suffix was added (empty: the label has one configuration) and the configuration's short id
+  std::string base_label;
+  std::string config;
 };
 
 // The window of the training-episode score: CleanRL reports no evaluation, only the returns

@@ -3,6 +3,7 @@
 #include "reports/builder.h"
 
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -164,9 +165,9 @@ TEST_CASE("The final-score table matches independently computed numbers") {
     INFO(e.env << " " << e.label);
     const auto row = FindRow(rows, {{"env", e.env}, {"label", e.label}});
     CHECK(row.at("n") == (e.label == "Random" ? "2" : "3"));
-    CHECK(D(row, "mean ± std") == Approx(e.mean));
+    CHECK(D(row, "mean") == Approx(e.mean));
     CHECK(D(row, "std") == Approx(e.std));
-    CHECK(D(row, "median [IQR]") == Approx(e.median));
+    CHECK(D(row, "median") == Approx(e.median));
     CHECK(D(row, "q25") == Approx(e.q25));
     CHECK(D(row, "q75") == Approx(e.q75));
     CHECK(D(row, "ci_lo") <= e.mean);
@@ -174,13 +175,18 @@ TEST_CASE("The final-score table matches independently computed numbers") {
   }
   // the paper's Table 1 beside ours, with the difference and the CI check
   const auto lse = FindRow(rows, {{"env", "Hopper"}, {"label", "QWR-LSE"}});
-  CHECK(D(lse, "paper") == 1758.0);
-  CHECK(D(lse, "paper_spread") == 735.0);
-  CHECK(D(lse, "ours − paper") == Approx(1673.33333333333 - 1758.0));
+  CHECK(D(lse, "paper_mean") == 1758.0);
+  CHECK(D(lse, "paper_std") == 735.0);
+  CHECK(D(lse, "diff") == Approx(1673.33333333333 - 1758.0));
+  // the 95 % t-interval of the mean: golden.py, t_{0.975, 2} = 4.302652729749464
+  CHECK(D(lse, "ci_lo") ==
+        Approx(1673.33333333333 - 4.302652729749464 * 205.264057577875 / std::sqrt(3.0)));
+  CHECK(D(lse, "ci_hi") ==
+        Approx(1673.33333333333 + 4.302652729749464 * 205.264057577875 / std::sqrt(3.0)));
   const bool inside = D(lse, "ci_lo") <= 1758.0 && 1758.0 <= D(lse, "ci_hi");
-  CHECK(lse.at("paper in our CI") == (inside ? "yes" : "no"));
+  CHECK(lse.at("paper_in_ci") == (inside ? "yes" : "no"));
   const auto awr = FindRow(rows, {{"env", "Walker2d"}, {"label", "AWR"}});
-  CHECK(D(awr, "paper") == 67.0);
+  CHECK(D(awr, "paper_mean") == 67.0);
   // the failed run is not in the statistics
   const auto runs = ReadCsv(dir / "runs.csv");
   CHECK(runs.size() == 29);

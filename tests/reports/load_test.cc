@@ -235,9 +235,9 @@ TEST_CASE("The final-score tables of a stored sweep match numpy's mean, std, med
     const auto row =
         FindRow(rows, {{"env", e.env}, {"label", e.label}, {"step", std::to_string(e.step)}});
     CHECK(row.at("n") == "3");
-    CHECK(D(row, "mean ± std") == Approx(e.mean));
+    CHECK(D(row, "mean") == Approx(e.mean));
     CHECK(D(row, "std") == Approx(e.std));
-    CHECK(D(row, "median [IQR]") == Approx(e.median));
+    CHECK(D(row, "median") == Approx(e.median));
     CHECK(D(row, "q25") == Approx(e.q25));
     CHECK(D(row, "q75") == Approx(e.q75));
   }

@@ -391,6 +391,15 @@ class Builder {
     Aggregates();
     DegenerateSection();
     Provenance();
+    int judged = 0, pending = 0;
+    for (const PaperCell& c : paper_.cells) (c.judged ? judged : pending) += 1;
+    doc_.RawFile("results_table.md",
+                 "| env | label | n | ours: mean ± std | paper | verdict |\n"
+                 "| --- | --- | ---: | ---: | ---: | --- |\n" +
+                     results_md_ +
+                     fmt::format("\nThe paper's Table 1 (MuJoCo): {} of {} cells judged, {} "
+                                 "pending (results/table1/report.md).\n",
+                                 judged, paper_.cells.size(), pending));
     summary.message = fmt::format("report of {} runs ({} done)", all_.size(), done_.size());
     return summary;
   }
@@ -663,6 +672,23 @@ class Builder {
             for (int k = 0; k < 4; ++k) row.push_back(Txt(k == 0 ? "—" : ""));
           }
           t.rows.push_back(std::move(row));
+          if (!step) {
+            // the short results table of the README (results_table.md)
+            std::string verdict = "—";
+            for (const PaperCell& c : paper_.cells) {
+              if (Lower(suite) == "mujoco" && c.env == env && c.label == label) {
+                verdict = c.verdict_text;
+              }
+            }
+            results_md_ += fmt::format(
+                "| {} | {} | {} | {} ± {} | {} | {} |\n", MdEscape(env), MdEscape(label), s.size(),
+                FormatNumber(mean), s.size() > 1 ? FormatNumber(sd) : "—",
+                ref ? MdEscape(ref->spread ? fmt::format("{} ± {}", FormatNumber(ref->value),
+                                                         FormatNumber(*ref->spread))
+                                           : FormatNumber(ref->value))
+                    : "—",
+                MdEscape(verdict));
+          }
           const auto [train, train_episodes] = TrainingScores(group, step);
           t.csv_rows.push_back({suite,
                                 env,
@@ -1488,6 +1514,7 @@ class Builder {
   const ReportOptions& options_;
   Document& doc_;
   PaperTable paper_;
+  std::string results_md_;  // rows of results_table.md
   Runs all_;
   Runs done_;
   std::vector<ReferenceRow> reference_;

@@ -321,19 +321,16 @@ rebuild() {
   rm -rf "$tmp"
   "$bin" report --db "$results/table1.sqlite" --out "$results/table1" > /dev/null
   if [ -f "$readme" ] && grep -q '^<!-- table1:begin -->' "$readme"; then
-    python3 - "$readme" "$results/table1/final_scores.csv" <<'EOF'
-import csv, sys
-readme, scores = sys.argv[1], sys.argv[2]
-rows = list(csv.DictReader(open(scores, encoding="utf-8")))
-lines = ["| env | label | n | ours: mean ± std | paper |", "| --- | --- | ---: | ---: | ---: |"]
-for r in rows:
-    lines.append("| {} | {} | {} | {:.1f} ± {:.1f} | {} |".format(
-        r["env"], r["label"], r["n"], float(r["mean ± std"]), float(r["std"] or 0), r["paper"]))
+    # the report's results_table.md between the markers (tests/results/table1_check.sh checks it)
+    python3 - "$readme" "$results/table1/results_table.md" <<'EOF'
+import sys
+readme, table = sys.argv[1], sys.argv[2]
+lines = open(table, encoding="utf-8").read()
 text = open(readme, encoding="utf-8").read()
 head, rest = text.split("<!-- table1:begin -->\n", 1)
 _, tail = rest.split("<!-- table1:end -->", 1)
 open(readme, "w", encoding="utf-8").write(
-    head + "<!-- table1:begin -->\n" + "\n".join(lines) + "\n<!-- table1:end -->" + tail)
+    head + "<!-- table1:begin -->\n" + lines + "<!-- table1:end -->" + tail)
 EOF
   fi
   echo "campaign: rebuilt $results/table1.sqlite from ${#shards[@]} shard(s), its report and the README's table; commit results/ and README.md"

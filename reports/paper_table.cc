@@ -285,7 +285,11 @@ PaperTableRendering RenderPaperTable(const PaperTable& table, const PaperTableOp
       "of the training episodes ending in the last {} steps), in the train_mean column. A cell "
       "whose evaluation episodes all reach the time limit ({} steps) and whose mean return minus "
       "alive bonus × length is below {:g} % of its return is marked `alive bonus only`; "
-      "`not stored`: runs older than the eval/mean_length statistic.",
+      "`not stored`: runs older than the eval/mean_length statistic. Every paper value is "
+      "`unverified` (not checked against the paper's text from here; reference-results.csv "
+      "names the version and table of each); a value that looks like a transcription error "
+      "(AWR HalfCheetah -0.4 ± 0: a spread of exactly 0 over 5 runs) is marked suspect and "
+      "kept out of normalisation.",
       kTrainingScoreWindow, kMujocoTimeLimit, kStandStillFraction * 100.0));
 
   // the grid: envs × our labels
@@ -302,6 +306,7 @@ PaperTableRendering RenderPaperTable(const PaperTable& table, const PaperTableOp
                             : fmt::format("{} (n {})", PlusMinus(c.ours.mean, c.ours.sd), c.ours.n);
       text += "; " + c.verdict_text;
       if (c.alive_bonus_only) text += "; alive bonus only";
+      if (c.paper && c.paper->Suspect()) text += "; paper value " + c.paper->check;
       row.push_back(text);
     }
     out.grid_rows.push_back(std::move(row));
@@ -357,10 +362,13 @@ PaperTableRendering RenderPaperTable(const PaperTable& table, const PaperTableOp
                      "train_runs",
                      "delta",
                      "verdict_if_se",
-                     "alive_bonus_only"});
+                     "alive_bonus_only",
+                     "paper_table",
+                     "paper_check"});
   for (const PaperCell& c : table.cells) {
     const bool any = c.ours.n > 0;
     std::string verdict = c.verdict_text + (c.alive_bonus_only ? "; alive bonus only" : "");
+    if (c.paper && c.paper->Suspect()) verdict += "; paper value " + c.paper->check;
     out.detail_rows.push_back(
         {c.env, c.label, PaperText(c.paper), std::to_string(c.ours.n),
          any ? PlusMinus(c.ours.mean, c.ours.sd) : "—", any ? Short(c.median) : "—",
@@ -398,7 +406,9 @@ PaperTableRendering RenderPaperTable(const PaperTable& table, const PaperTableOp
                         std::to_string(c.train_runs),
                         paper ? Full(VerdictMargin(c.paper->value)) : "",
                         c.judged ? c.verdict_if_se : "",
-                        c.alive_bonus_only ? "yes" : "no"});
+                        c.alive_bonus_only ? "yes" : "no",
+                        paper ? c.paper->table : "",
+                        paper ? c.paper->check : ""});
   }
 
   // the claims

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -87,12 +88,60 @@ std::vector<ReferenceRow> ParseReference(std::string_view text, std::string_view
   return rows;
 }
 
+void ApplyReferenceChecks(std::vector<ReferenceRow>& rows, std::string_view text,
+                          std::string_view name) {
+  std::istringstream in{std::string(text)};
+  std::string line;
+  int line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty()) continue;
+    const std::vector<std::string> f = SplitFields(line);
+    if (line_no == 1) {
+      if (f != std::vector<std::string>{"source", "env", "algorithm", "table", "check"}) {
+        throw core::RuntimeError(fmt::format("{}:1: unexpected header '{}'", name, line));
+      }
+      continue;
+    }
+    if (f.size() != 5) {
+      throw core::RuntimeError(
+          fmt::format("{}:{}: expected 5 fields, found {}", name, line_no, f.size()));
+    }
+    if (f[4] != "verified" && f[4] != "unverified" && f[4].rfind("suspect: ", 0) != 0) {
+      throw core::RuntimeError(
+          fmt::format("{}:{}: check must be verified, unverified or 'suspect: <why>', found '{}'",
+                      name, line_no, f[4]));
+    }
+    // later lines override earlier ones; `*` matches every env or algorithm
+    for (ReferenceRow& row : rows) {
+      if (row.source == f[0] && (f[1] == "*" || row.env == f[1]) &&
+          (f[2] == "*" || row.algorithm == f[2])) {
+        row.table = f[3];
+        row.check = f[4];
+      }
+    }
+  }
+}
+
 std::vector<ReferenceRow> LoadReference(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw core::RuntimeError(fmt::format("cannot read reference results '{}'", path));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ParseReference(ss.str(), path);
+  auto read = [](const std::string& p, std::string& text) {
+    std::ifstream in(p, std::ios::binary);
+    if (!in) return false;
+    std::stringstream ss;
+    ss << in.rdbuf();
+    text = ss.str();
+    return true;
+  };
+  std::string text;
+  if (!read(path, text)) {
+    throw core::RuntimeError(fmt::format("cannot read reference results '{}'", path));
+  }
+  std::vector<ReferenceRow> rows = ParseReference(text, path);
+  const std::string checks =
+      (std::filesystem::path(path).parent_path() / "reference-checks.csv").string();
+  if (read(checks, text)) ApplyReferenceChecks(rows, text, checks);
+  return rows;
 }
 
 const ReferenceRow* FindReference(const std::vector<ReferenceRow>& rows, std::string_view suite,
@@ -117,7 +166,8 @@ std::optional<double> BestReference(const std::vector<ReferenceRow>& rows, std::
                                     int64_t env_steps) {
   std::optional<double> best;
   for (const ReferenceRow& row : rows) {
-    if (row.source != source || !EqualsIgnoreCase(row.suite, suite) ||
+    // a suspect value (e.g. a transcription error) stays out of normalisation until confirmed
+    if (row.Suspect() || row.source != source || !EqualsIgnoreCase(row.suite, suite) ||
         !EqualsIgnoreCase(row.env, env) || row.env_steps != env_steps) {
       continue;
     }

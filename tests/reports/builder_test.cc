@@ -140,6 +140,26 @@ TEST_CASE("The reference file matches on suite and env and never sets MinAtar be
   // SAC: the 100K paper row, not CleanRL's 1M row
   CHECK(FindReference(rows, "mujoco", "Hopper", "SAC", 100000)->value == 1197.0);
   CHECK(*BestReference(rows, "qwr_paper_table1", "mujoco", "Walker2d", 100000) == 1301.0);
+  // every row names its version and table; the AWR HalfCheetah -0.4 ± 0 is flagged and kept out
+  // of normalisation (BestReference), every other value is unverified
+  for (const ReferenceRow& r : rows) {
+    INFO(r.source << " " << r.env << " " << r.algorithm);
+    CHECK_FALSE(r.table.empty());
+    CHECK(r.check == (r.env == "HalfCheetah" && r.algorithm == "AWR" ? "suspect: a spread of "
+                                                                       "exactly 0 over 5 runs"
+                                                                     : "unverified"));
+  }
+  std::vector<ReferenceRow> only_awr = {
+      *FindReference(rows, "mujoco", "HalfCheetah", "AWR", 100000)};
+  CHECK_FALSE(BestReference(only_awr, "qwr_paper_table1", "mujoco", "HalfCheetah", 100000));
+  only_awr[0].check = "unverified";
+  CHECK(*BestReference(only_awr, "qwr_paper_table1", "mujoco", "HalfCheetah", 100000) == -0.4);
+  std::vector<ReferenceRow> copy = rows;
+  CHECK_THROWS_WITH(ApplyReferenceChecks(copy,
+                                         "source,env,algorithm,table,check\n"
+                                         "qwr_paper_table1,*,*,t,maybe\n",
+                                         "bad.csv"),
+                    Catch::Contains("bad.csv:2: check must be verified, unverified or"));
 }
 
 TEST_CASE("The final-score table matches independently computed numbers") {

@@ -457,6 +457,13 @@ TEST_CASE("The HTML report renders in headless Chromium with every plot and no c
   }
   CHECK(svgs == plots);
   CHECK(dom.find("Final scores") != std::string::npos);
+  // the summary is the first section of the DOM and holds the one-sentence verdict
+  const size_t summary = dom.find("<h2");
+  REQUIRE(summary != std::string::npos);
+  CHECK(dom.compare(summary, 29, "<h2 id=\"summary\">Summary</h2>") == 0);
+  const std::string first = dom.substr(summary, dom.find("<h2", summary + 1) - summary);
+  CHECK(first.find("State determines action (Theorem 1): the verdict is ") != std::string::npos);
+  CHECK(first.find("Hopper: ") != std::string::npos);
   for (const std::string log : {"shot.err", "dom.err"}) {
     const std::string err = ReadAll(dir / log);
     INFO(err);

@@ -578,10 +578,12 @@ class Builder {
         "evaluation at or before S; at the budget, each run's own budget is used. A second "
         "score, in final_scores.csv (train_*) and runs.csv (train_score, train_episodes), is "
         "CleanRL's: the mean return of the run's training episodes whose last step lies in "
-        "(S - {}, S], with their count. Confidence "
-        "intervals are {} percentile bootstrap intervals; bootstrap seed {}, {} replicates for "
-        "aggregates, {} for performance profiles and probability of improvement, {} for "
-        "per-environment means, differences and curve bands. Quantiles use linear "
+        "(S - {}, S], with their count. The interval of one label's mean (final scores, the "
+        "paper table) and of ours − paper is a t-interval, honest at a few seeds; the other "
+        "confidence intervals are {} percentile bootstrap intervals (too narrow at a few seeds); "
+        "bootstrap seed {}, {} replicates for aggregates, {} for performance profiles and "
+        "probability of improvement, {} for per-environment differences and curve bands. Quantiles "
+        "use linear "
         "interpolation (numpy's default); std uses n - 1.",
         kTrainingScoreWindow, Ci(options_.confidence), options_.bootstrap_seed,
         options_.aggregate_reps, options_.profile_reps, options_.comparison_reps));

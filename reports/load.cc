@@ -46,6 +46,7 @@ RunRecord Convert(const db::RunRecord& in, const std::vector<db::EvalRecord>& ev
   out.run_id = in.run_id;
   out.algo = in.algo;
   out.label = in.label;
+  out.sweep = in.sweep.value_or("");
   out.preset = in.preset;
   out.env = in.env;
   out.suite = in.suite;

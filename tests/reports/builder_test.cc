@@ -3,6 +3,7 @@
 #include "reports/builder.h"
 
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -139,6 +140,26 @@ TEST_CASE("The reference file matches on suite and env and never sets MinAtar be
   // SAC: the 100K paper row, not CleanRL's 1M row
   CHECK(FindReference(rows, "mujoco", "Hopper", "SAC", 100000)->value == 1197.0);
   CHECK(*BestReference(rows, "qwr_paper_table1", "mujoco", "Walker2d", 100000) == 1301.0);
+  // every row names its version and table; the AWR HalfCheetah -0.4 ± 0 is flagged and kept out
+  // of normalisation (BestReference), every other value is unverified
+  for (const ReferenceRow& r : rows) {
+    INFO(r.source << " " << r.env << " " << r.algorithm);
+    CHECK_FALSE(r.table.empty());
+    CHECK(r.check == (r.env == "HalfCheetah" && r.algorithm == "AWR" ? "suspect: a spread of "
+                                                                       "exactly 0 over 5 runs"
+                                                                     : "unverified"));
+  }
+  std::vector<ReferenceRow> only_awr = {
+      *FindReference(rows, "mujoco", "HalfCheetah", "AWR", 100000)};
+  CHECK_FALSE(BestReference(only_awr, "qwr_paper_table1", "mujoco", "HalfCheetah", 100000));
+  only_awr[0].check = "unverified";
+  CHECK(*BestReference(only_awr, "qwr_paper_table1", "mujoco", "HalfCheetah", 100000) == -0.4);
+  std::vector<ReferenceRow> copy = rows;
+  CHECK_THROWS_WITH(ApplyReferenceChecks(copy,
+                                         "source,env,algorithm,table,check\n"
+                                         "qwr_paper_table1,*,*,t,maybe\n",
+                                         "bad.csv"),
+                    Catch::Contains("bad.csv:2: check must be verified, unverified or"));
 }
 
 TEST_CASE("The final-score table matches independently computed numbers") {
@@ -164,9 +185,9 @@ TEST_CASE("The final-score table matches independently computed numbers") {
     INFO(e.env << " " << e.label);
     const auto row = FindRow(rows, {{"env", e.env}, {"label", e.label}});
     CHECK(row.at("n") == (e.label == "Random" ? "2" : "3"));
-    CHECK(D(row, "mean ± std") == Approx(e.mean));
+    CHECK(D(row, "mean") == Approx(e.mean));
     CHECK(D(row, "std") == Approx(e.std));
-    CHECK(D(row, "median [IQR]") == Approx(e.median));
+    CHECK(D(row, "median") == Approx(e.median));
     CHECK(D(row, "q25") == Approx(e.q25));
     CHECK(D(row, "q75") == Approx(e.q75));
     CHECK(D(row, "ci_lo") <= e.mean);
@@ -174,13 +195,18 @@ TEST_CASE("The final-score table matches independently computed numbers") {
   }
   // the paper's Table 1 beside ours, with the difference and the CI check
   const auto lse = FindRow(rows, {{"env", "Hopper"}, {"label", "QWR-LSE"}});
-  CHECK(D(lse, "paper") == 1758.0);
-  CHECK(D(lse, "paper_spread") == 735.0);
-  CHECK(D(lse, "ours − paper") == Approx(1673.33333333333 - 1758.0));
+  CHECK(D(lse, "paper_mean") == 1758.0);
+  CHECK(D(lse, "paper_std") == 735.0);
+  CHECK(D(lse, "diff") == Approx(1673.33333333333 - 1758.0));
+  // the 95 % t-interval of the mean: golden.py, t_{0.975, 2} = 4.302652729749464
+  CHECK(D(lse, "ci_lo") ==
+        Approx(1673.33333333333 - 4.302652729749464 * 205.264057577875 / std::sqrt(3.0)));
+  CHECK(D(lse, "ci_hi") ==
+        Approx(1673.33333333333 + 4.302652729749464 * 205.264057577875 / std::sqrt(3.0)));
   const bool inside = D(lse, "ci_lo") <= 1758.0 && 1758.0 <= D(lse, "ci_hi");
-  CHECK(lse.at("paper in our CI") == (inside ? "yes" : "no"));
+  CHECK(lse.at("paper_in_ci") == (inside ? "yes" : "no"));
   const auto awr = FindRow(rows, {{"env", "Walker2d"}, {"label", "AWR"}});
-  CHECK(D(awr, "paper") == 67.0);
+  CHECK(D(awr, "paper_mean") == 67.0);
   // the failed run is not in the statistics
   const auto runs = ReadCsv(dir / "runs.csv");
   CHECK(runs.size() == 29);
@@ -431,6 +457,13 @@ TEST_CASE("The HTML report renders in headless Chromium with every plot and no c
   }
   CHECK(svgs == plots);
   CHECK(dom.find("Final scores") != std::string::npos);
+  // the summary is the first section of the DOM and holds the one-sentence verdict
+  const size_t summary = dom.find("<h2");
+  REQUIRE(summary != std::string::npos);
+  CHECK(dom.compare(summary, 29, "<h2 id=\"summary\">Summary</h2>") == 0);
+  const std::string first = dom.substr(summary, dom.find("<h2", summary + 1) - summary);
+  CHECK(first.find("State determines action (Theorem 1): the verdict is ") != std::string::npos);
+  CHECK(first.find("Hopper: ") != std::string::npos);
   for (const std::string log : {"shot.err", "dom.err"}) {
     const std::string err = ReadAll(dir / log);
     INFO(err);

@@ -6,7 +6,13 @@ option(QWR_BUILD_BENCH "Build the Google Benchmark microbenchmarks" ON)
 option(QWR_NATIVE "Compile for this CPU (-march=native); results reproducible only on the same CPU" OFF)
 option(QWR_PORTABLE "Matrix products with Eigen only: the same bits on every machine of one ISA (the default build uses libxsmm, whose kernels the CPU chooses)" OFF)
 option(QWR_WERROR "Treat compiler warnings as errors (on in CI)" OFF)
-option(QWR_BENCH_LIBTORCH "Build the libtorch benchmark peer (needs scripts/setup.sh --bench-peers)" OFF)
+# the only switch for the benchmark peers: nothing is built against them because CMake finds them
+option(QWR_BENCH_PEERS "Build the benchmark peers: OpenBLAS, BLIS and oneDNN in gemm_backend_benchmark, libtorch in critic_step_benchmark (needs scripts/setup.sh --bench-peers)" OFF)
+if(DEFINED QWR_BENCH_LIBTORCH)
+  message(FATAL_ERROR "QWR_BENCH_LIBTORCH is gone: configure with -DQWR_BENCH_PEERS=ON (all the "
+                      "benchmark peers, libtorch included), after deleting QWR_BENCH_LIBTORCH "
+                      "from the cache (-UQWR_BENCH_LIBTORCH)")
+endif()
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -37,3 +43,15 @@ endif()
 if(QWR_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+
+# what this configuration builds beyond the libraries and the qwr binary: only what was asked for
+set(_qwr_fuzz OFF)
+if(QWR_FUZZ)
+  set(_qwr_fuzz ON)
+endif()
+message(STATUS "qwr optional parts (each on only when its option asks for it):")
+message(STATUS "  tests            ${QWR_BUILD_TESTS}  (QWR_BUILD_TESTS)")
+message(STATUS "  benchmarks       ${QWR_BUILD_BENCH}  (QWR_BUILD_BENCH)")
+message(STATUS "  benchmark peers  ${QWR_BENCH_PEERS}  (QWR_BENCH_PEERS: OpenBLAS, BLIS, oneDNN, libtorch)")
+message(STATUS "  fuzz targets     ${_qwr_fuzz}  (QWR_FUZZ)")
+message(STATUS "  portable GEMM    ${QWR_PORTABLE}  (QWR_PORTABLE: Eigen instead of libxsmm)")

@@ -9,51 +9,57 @@ foreach(name env_step critic_step sac_step)
   endif()
 endforeach()
 
-# the raw GEMM of every candidate backend that is installed (scripts/setup.sh --bench-peers
-# installs them all); each one found adds its benchmarks
+# the raw GEMM of the backends: Eigen, and libxsmm unless QWR_PORTABLE; the peers (OpenBLAS,
+# BLIS, oneDNN) only with QWR_BENCH_PEERS=ON, whatever else is installed
 add_executable(gemm_backend_benchmark gemm_backend_benchmark.cc)
 target_link_libraries(gemm_backend_benchmark PRIVATE benchmark::benchmark qwr_nn)
-find_library(QWR_BENCH_OPENBLAS_LIB openblas)
-find_path(QWR_BENCH_OPENBLAS_INC cblas.h PATH_SUFFIXES x86_64-linux-gnu/openblas-pthread)
-if(QWR_BENCH_OPENBLAS_LIB AND QWR_BENCH_OPENBLAS_INC)
+if(QWR_BENCH_PEERS)
+  set(_qwr_peers_hint "install the benchmark peers with scripts/setup.sh --bench-peers, or "
+                      "configure without -DQWR_BENCH_PEERS=ON")
+  find_library(QWR_BENCH_OPENBLAS_LIB openblas)
+  find_path(QWR_BENCH_OPENBLAS_INC cblas.h PATH_SUFFIXES x86_64-linux-gnu/openblas-pthread)
+  if(NOT QWR_BENCH_OPENBLAS_LIB OR NOT QWR_BENCH_OPENBLAS_INC)
+    message(FATAL_ERROR "QWR_BENCH_PEERS: OpenBLAS (libopenblas, cblas.h) not found: "
+                        ${_qwr_peers_hint})
+  endif()
   target_link_libraries(gemm_backend_benchmark PRIVATE ${QWR_BENCH_OPENBLAS_LIB})
   target_include_directories(gemm_backend_benchmark PRIVATE ${QWR_BENCH_OPENBLAS_INC})
   target_compile_definitions(gemm_backend_benchmark PRIVATE QWR_BENCH_HAVE_OPENBLAS=1)
-endif()
-find_library(QWR_BENCH_BLIS_LIB blis PATH_SUFFIXES blis-openmp)
-find_path(QWR_BENCH_BLIS_INC blis.h PATH_SUFFIXES x86_64-linux-gnu/blis-openmp)
-if(QWR_BENCH_BLIS_LIB AND QWR_BENCH_BLIS_INC)
+  find_library(QWR_BENCH_BLIS_LIB blis PATH_SUFFIXES blis-openmp)
+  find_path(QWR_BENCH_BLIS_INC blis.h PATH_SUFFIXES x86_64-linux-gnu/blis-openmp)
+  if(NOT QWR_BENCH_BLIS_LIB OR NOT QWR_BENCH_BLIS_INC)
+    message(FATAL_ERROR "QWR_BENCH_PEERS: BLIS (libblis, blis.h) not found: " ${_qwr_peers_hint})
+  endif()
   # BLIS's own API only (bli_*), linked after OpenBLAS so that cblas_sgemm stays OpenBLAS's
   target_link_libraries(gemm_backend_benchmark PRIVATE ${QWR_BENCH_BLIS_LIB})
   target_include_directories(gemm_backend_benchmark PRIVATE ${QWR_BENCH_BLIS_INC})
   target_compile_definitions(gemm_backend_benchmark PRIVATE QWR_BENCH_HAVE_BLIS=1)
-endif()
-# not Debian's dnnl-config.cmake: it requires the OpenCL headers of the GPU runtime
-find_library(QWR_BENCH_DNNL_LIB dnnl)
-find_path(QWR_BENCH_DNNL_INC oneapi/dnnl/dnnl.hpp)
-find_package(OpenMP QUIET COMPONENTS CXX)
-if(QWR_BENCH_DNNL_LIB AND QWR_BENCH_DNNL_INC AND OpenMP_CXX_FOUND)
+  # not Debian's dnnl-config.cmake: it requires the OpenCL headers of the GPU runtime
+  find_library(QWR_BENCH_DNNL_LIB dnnl)
+  find_path(QWR_BENCH_DNNL_INC oneapi/dnnl/dnnl.hpp)
+  find_package(OpenMP COMPONENTS CXX)
+  if(NOT QWR_BENCH_DNNL_LIB OR NOT QWR_BENCH_DNNL_INC OR NOT OpenMP_CXX_FOUND)
+    message(FATAL_ERROR "QWR_BENCH_PEERS: oneDNN (libdnnl, oneapi/dnnl/dnnl.hpp) or OpenMP not "
+                        "found: " ${_qwr_peers_hint})
+  endif()
   target_link_libraries(gemm_backend_benchmark PRIVATE ${QWR_BENCH_DNNL_LIB} OpenMP::OpenMP_CXX)
   target_compile_definitions(gemm_backend_benchmark PRIVATE QWR_BENCH_HAVE_DNNL=1)
 endif()
-if(NOT TARGET PkgConfig::libxsmm)
-  pkg_check_modules(libxsmm QUIET IMPORTED_TARGET libxsmm)
-endif()
-find_library(QWR_XSMMNOBLAS_LIB xsmmnoblas)
-if(TARGET PkgConfig::libxsmm AND QWR_XSMMNOBLAS_LIB)
-  # libxsmm's BLAS fallbacks resolve to OpenBLAS when it is linked, else to libxsmm's stubs
-  target_link_libraries(gemm_backend_benchmark PRIVATE PkgConfig::libxsmm)
-  if(NOT QWR_BENCH_OPENBLAS_LIB)
-    target_link_libraries(gemm_backend_benchmark PRIVATE ${QWR_XSMMNOBLAS_LIB})
-  endif()
+if(NOT QWR_PORTABLE)
+  # qwr_libxsmm: libxsmm's BLAS fallbacks go to libxsmm's stubs, or to OpenBLAS with the peers
+  target_link_libraries(gemm_backend_benchmark PRIVATE qwr_libxsmm)
   target_compile_definitions(gemm_backend_benchmark PRIVATE QWR_BENCH_HAVE_LIBXSMM=1)
 endif()
 
 # the libtorch peer (issue 8): its benchmarks join the critic_step_benchmark binary, registered
 # from their own translation unit (BM_CriticStep/libtorch/<Env>, ...)
-if(QWR_BENCH_LIBTORCH AND TARGET critic_step_benchmark)
+if(QWR_BENCH_PEERS AND TARGET critic_step_benchmark)
   # Debian's libtorch-dev installs TorchConfig.cmake under /usr/lib/<triplet>/cmake/Torch
-  find_package(Torch REQUIRED CONFIG)
+  find_package(Torch CONFIG)
+  if(NOT Torch_FOUND)
+    message(FATAL_ERROR "QWR_BENCH_PEERS: libtorch (TorchConfig.cmake) not found: "
+                        ${_qwr_peers_hint})
+  endif()
   message(STATUS "libtorch benchmark peer: Torch ${Torch_VERSION} from ${Torch_DIR}")
   target_sources(critic_step_benchmark PRIVATE peers/libtorch_critic_step.cc)
   target_link_libraries(critic_step_benchmark PRIVATE ${TORCH_LIBRARIES})

@@ -25,6 +25,27 @@ if(NOT QWR_PORTABLE)
                         "configure with -DQWR_PORTABLE=ON for the Eigen-only build")
   endif()
   message(STATUS "GEMM backend: libxsmm ${libxsmm_VERSION}")
+  # qwr_libxsmm, what every binary links for libxsmm. Its BLAS fallbacks (sgemm_, dgemm_,
+  # sgemv_, dgemv_) are never called (MatMul uses its JIT kernels or Eigen): by default they
+  # resolve to libxsmm's stubs, libxsmmnoblas.a, which must come after libxsmm.a on the link
+  # line (pkg-config's "-lxsmmnoblas -lxsmm" is the wrong order), so both go in one group the
+  # linker rescans. With the benchmark peers a real BLAS links instead: the stubs would take
+  # the place of its sgemm_.
+  add_library(qwr_libxsmm INTERFACE)
+  if(QWR_BENCH_PEERS)
+    find_package(BLAS REQUIRED)
+    target_link_libraries(qwr_libxsmm INTERFACE PkgConfig::libxsmm BLAS::BLAS)
+  else()
+    # the archive itself (a group takes libraries, not pkg-config's interface target), then
+    # the system libraries pkg-config lists after it
+    find_library(QWR_XSMM_LIB NAMES libxsmm.a xsmm HINTS ${libxsmm_LIBRARY_DIRS} NO_DEFAULT_PATH)
+    find_library(QWR_XSMM_LIB NAMES libxsmm.a xsmm)
+    find_package(Threads REQUIRED)
+    target_include_directories(qwr_libxsmm INTERFACE ${libxsmm_INCLUDE_DIRS})
+    target_link_libraries(
+      qwr_libxsmm INTERFACE "$<LINK_GROUP:RESCAN,${QWR_XSMM_LIB},${QWR_XSMMNOBLAS_LIB}>"
+                            Threads::Threads ${CMAKE_DL_LIBS} rt m)
+  endif()
 else()
   message(STATUS "GEMM backend: Eigen (QWR_PORTABLE=ON)")
 endif()

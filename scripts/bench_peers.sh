@@ -2,7 +2,7 @@
 # Runs the critic/actor-step benchmark binary twice: (a) glibc malloc as shipped, (b) glibc malloc
 # told to keep freed memory (GLIBC_TUNABLES applies to a whole process, so ours is measured in
 # both processes and every ratio is quoted within one process). The binary must be built with
-# -DQWR_BENCH_LIBTORCH=ON (scripts/setup.sh --bench-peers installs libtorch). One thread
+# -DQWR_BENCH_PEERS=ON (scripts/setup.sh --bench-peers installs libtorch). One thread
 # everywhere; OpenBLAS (libtorch's BLAS) picks its own kernels for this CPU, as it does for users
 # who do not set OPENBLAS_CORETYPE.
 #   scripts/bench_peers.sh BUILD_DIR [extra Google Benchmark flags...]
@@ -15,6 +15,12 @@ bin="$1/bench/critic_step_benchmark"
 shift
 if [ ! -x "$bin" ]; then
   echo "bench_peers.sh: $bin not found (build the critic_step_benchmark target)" >&2
+  exit 2
+fi
+cache="$1/CMakeCache.txt"
+if ! grep -qx 'QWR_BENCH_PEERS:BOOL=ON' "$cache" 2> /dev/null; then
+  echo "bench_peers.sh: $1 is not configured with -DQWR_BENCH_PEERS=ON (see $cache): its" \
+    "critic_step_benchmark has no libtorch peer" >&2
   exit 2
 fi
 filter='BM_(CriticStep|CriticTargets|ActorStep)/(ours|ours_bf16|libtorch)/|BM_BackendGemm/256x256x6144'

@@ -7,13 +7,5 @@ target_link_libraries(qwr_nn PUBLIC qwr_core Eigen3::Eigen)
 target_compile_definitions(qwr_nn PRIVATE QWR_GEMM_ISA="${QWR_ISA_FLAGS}")
 if(NOT QWR_PORTABLE)
   target_compile_definitions(qwr_nn PRIVATE QWR_GEMM_LIBXSMM=1)
-  # libxsmm's BLAS fallbacks are never called (MatMul uses its JIT kernels or Eigen), so they
-  # link against libxsmm's stubs; a binary that has a real BLAS (the libtorch peer) must not get
-  # the stubs, which would take the place of its sgemm_
-  if(QWR_BENCH_LIBTORCH)
-    find_package(BLAS REQUIRED)
-    target_link_libraries(qwr_nn PRIVATE PkgConfig::libxsmm BLAS::BLAS)
-  else()
-    target_link_libraries(qwr_nn PRIVATE PkgConfig::libxsmm ${QWR_XSMMNOBLAS_LIB})
-  endif()
+  target_link_libraries(qwr_nn PRIVATE qwr_libxsmm)
 endif()

@@ -1,7 +1,7 @@
 // The libtorch peer of critic_step_benchmark.cc: the paper-preset QWR critic step and actor step
 // (specs/qwr.md "Q network" and "Algorithm 2") written as idiomatic libtorch (C++ API, Debian
 // libtorch-dev 1.13, one thread, BLAS from the libblas.so.3 alternative, which should be
-// OpenBLAS). Linked into the critic_step_benchmark binary when QWR_BENCH_LIBTORCH is ON:
+// OpenBLAS). Linked into the critic_step_benchmark binary when QWR_BENCH_PEERS is ON:
 //
 //   BM_CriticStep/libtorch/<Env>     sample a batch + targets (NoGradGuard) + critic update
 //   BM_CriticTargets/libtorch/<Env>  the targets only (on one fixed sampled batch)

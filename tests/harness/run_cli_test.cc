@@ -300,6 +300,58 @@ bool WaitForRun(const Child& child, const std::string& db, const std::string& ru
   return false;
 }
 
+// True if nobody holds the database's write lock (a stopped process must not hold it, or the
+// others would wait for it).
+bool WriteLockFree(const std::string& db) {
+  sqlite3* raw = nullptr;
+  if (sqlite3_open(db.c_str(), &raw) != SQLITE_OK) {
+    sqlite3_close(raw);
+    return false;
+  }
+  sqlite3_busy_timeout(raw, 200);
+  const bool free = sqlite3_exec(raw, "BEGIN IMMEDIATE", nullptr, nullptr, nullptr) == SQLITE_OK;
+  if (free) sqlite3_exec(raw, "ROLLBACK", nullptr, nullptr, nullptr);
+  sqlite3_close(raw);
+  return free;
+}
+
+// How long a frozen child runs between two looks at its database: much shorter than one
+// iteration (tens of milliseconds of training, kTrainSteps), so that it moves by at most one
+// iteration between looks, whatever the load.
+constexpr int kRunWindowMs = 3;
+
+// Freezes the child (SIGSTOP) once the database shows at least `iterations` iterations, after a
+// further `delay_ms` of running (or as soon as it commits one more), at a moment it holds no
+// write lock, and returns the run as the database holds it then. Nothing of the run moves until
+// SIGCONT, so a signal sent now lands at this point: inside an iteration, with the rest of the
+// budget left. Nullopt if the child exited first (Wait collects it).
+std::optional<db::RunRecord> FreezeAfter(const Child& child, const std::string& db,
+                                         const std::string& run_id, int iterations, int delay_ms) {
+  const auto deadline = Clock::now() + std::chrono::duration<double>(kChildTimeoutSeconds);
+  std::optional<int64_t> reached;  // the iterations when the wait for the delay began
+  double ran_ms = 0;
+  while (Clock::now() < deadline) {
+    if (kill(child.pid, SIGSTOP) != 0) return std::nullopt;
+    siginfo_t info{};
+    if (waitid(P_PID, child.pid, &info, WSTOPPED | WEXITED | WNOWAIT) != 0 ||
+        info.si_code != CLD_STOPPED) {
+      return std::nullopt;
+    }
+    const auto run = ReadRun(db, run_id);
+    if (run && run->iterations >= iterations) {
+      if (!reached) reached = run->iterations;
+      if ((ran_ms >= delay_ms || run->iterations > *reached) && WriteLockFree(db)) return run;
+    }
+    const auto resumed = Clock::now();
+    if (kill(child.pid, SIGCONT) != 0) return std::nullopt;
+    std::this_thread::sleep_for(std::chrono::milliseconds(kRunWindowMs));
+    if (reached) {
+      ran_ms += std::chrono::duration<double, std::milli>(Clock::now() - resumed).count();
+    }
+  }
+  return std::nullopt;
+}
+
 // The seed of the random kill points: $QWR_TEST_KILL_SEED replays a failure.
 uint64_t KillSeed() {
   if (const char* s = std::getenv("QWR_TEST_KILL_SEED")) return std::strtoull(s, nullptr, 10);
@@ -335,16 +387,17 @@ TEST_CASE("A run killed with SIGKILL keeps every committed iteration and resumes
   // after 1..5 of the 8 iterations, within the next iteration: at least two are left to cut
   const int after_iterations = 1 + static_cast<int>(rng.UniformInt(5));
   const int delay_ms = DelayWithinIteration(rng, ref_db, run_id);
-  std::printf("SIGKILL test: QWR_TEST_KILL_SEED=%llu -> kill %d ms after iteration %d is visible\n",
+  std::printf("SIGKILL test: QWR_TEST_KILL_SEED=%llu -> kill %d ms into the iteration after %d\n",
               static_cast<unsigned long long>(seed), delay_ms, after_iterations);
   INFO("QWR_TEST_KILL_SEED=" << seed << ": kill " << delay_ms << " ms after iteration "
                              << after_iterations);
 
   const Child child = Spawn(QwrArgs(db, kSteps), dir, "killed");
-  REQUIRE(WaitForRun(child, db, run_id,
-                     [&](const db::RunRecord& r) { return r.iterations >= after_iterations; }));
-  std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
-  // what the database holds just before the kill
+  const auto frozen = FreezeAfter(child, db, run_id, after_iterations, delay_ms);
+  REQUIRE(frozen);
+  INFO("frozen after iteration " << frozen->iterations);
+  REQUIRE(frozen->iterations < 8);
+  // what the database holds at the kill (nothing moves while the child is stopped)
   db::Store store = db::Store::Open(db);
   const auto evals_before = store.Evals(run_id);
   const auto stats_before = store.IterationStats(run_id);
@@ -405,16 +458,19 @@ TEST_CASE("SIGTERM mid-iteration exits 75 as interrupted and the rerun finishes 
   // after 1..3 of the 5 iterations, within the next iteration
   const int after_iterations = 1 + static_cast<int>(rng.UniformInt(3));
   const int delay_ms = DelayWithinIteration(rng, ref_db, run_id);
-  std::printf("SIGTERM test: QWR_TEST_KILL_SEED=%llu -> signal %d ms after iteration %d\n",
+  std::printf("SIGTERM test: QWR_TEST_KILL_SEED=%llu -> signal %d ms into the iteration after %d\n",
               static_cast<unsigned long long>(seed), delay_ms, after_iterations);
   INFO("QWR_TEST_KILL_SEED=" << seed << ": SIGTERM " << delay_ms << " ms after iteration "
                              << after_iterations);
 
   const Child child = Spawn(QwrArgs(db, kSteps), dir, "term");
-  REQUIRE(WaitForRun(child, db, run_id,
-                     [&](const db::RunRecord& r) { return r.iterations >= after_iterations; }));
-  std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
+  const auto frozen = FreezeAfter(child, db, run_id, after_iterations, delay_ms);
+  REQUIRE(frozen);
+  INFO("frozen after iteration " << frozen->iterations);
+  REQUIRE(frozen->iterations < 5);
+  // the signal waits for the stopped child and is the first thing it gets when it runs again
   REQUIRE(kill(child.pid, SIGTERM) == 0);
+  REQUIRE(kill(child.pid, SIGCONT) == 0);
   const Outcome term = Wait(child);
   INFO(term.err);
   REQUIRE(term.exit_code == kExitInterrupted);
@@ -921,21 +977,6 @@ bool WaitFor(const Child& child, Pred done) {
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
   return false;
-}
-
-// True if nobody holds the database's write lock (a stopped process must not hold it, or the
-// others would wait for it).
-bool WriteLockFree(const std::string& db) {
-  sqlite3* raw = nullptr;
-  if (sqlite3_open(db.c_str(), &raw) != SQLITE_OK) {
-    sqlite3_close(raw);
-    return false;
-  }
-  sqlite3_busy_timeout(raw, 200);
-  const bool free = sqlite3_exec(raw, "BEGIN IMMEDIATE", nullptr, nullptr, nullptr) == SQLITE_OK;
-  if (free) sqlite3_exec(raw, "ROLLBACK", nullptr, nullptr, nullptr);
-  sqlite3_close(raw);
-  return free;
 }
 
 // SIGSTOPs `pid` at a moment it holds no write lock on `db`.

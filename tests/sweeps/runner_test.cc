@@ -158,13 +158,15 @@ TEST_CASE("Cells the done predicate accepts are skipped") {
   CHECK(report.ExitCode() == 0);
 }
 
-// an idempotent, resumable fake cell: skips when done, else works 1.2 s and records completion
-// once; on SIGTERM/SIGINT it stops its work and exits 75 (interrupted)
+// an idempotent, resumable fake cell: skips when done, else records its pid once its signal
+// trap is set (the point a test may signal it) and works until released ("$2/go" for every
+// cell, "$2/go.<cell>" for one), then records completion once. On SIGTERM/SIGINT it stops its
+// work, waits for it to end (so nothing of the cell holds its log) and exits 75 (interrupted).
 const char* kResumableCell =
     "if [ -e \"$2/done.$1\" ]; then exit 0; fi; "
+    "trap 'kill $s 2>/dev/null; wait $s; echo $1 >> \"$2/interrupted\"; exit 75' TERM INT; "
     "echo $$ >> \"$2/pids\"; "
-    "trap 'kill $s 2>/dev/null; echo $1 >> \"$2/interrupted\"; exit 75' TERM INT; "
-    "sleep 1.2 & s=$!; wait $s; "
+    "until [ -e \"$2/go\" ] || [ -e \"$2/go.$1\" ]; do sleep 0.05 & s=$!; wait $s; done; "
     "echo $1 >> \"$2/completions\"; touch \"$2/done.$1\"";
 
 TEST_CASE("A SIGKILLed sweep leaves no children running and a re-run finishes each cell once") {
@@ -175,13 +177,16 @@ TEST_CASE("A SIGKILLed sweep leaves no children running and a re-run finishes ea
     return fs::exists(dir / ("done." + std::to_string(c.index)));
   };
 
-  // the sweep runs in a process of its own, killed once the second pair of cells is working
+  // the sweep runs in a process of its own, killed once the second pair of cells is working:
+  // cells 0 and 1 are released from the start, 2 and 3 work until killed
+  testing::Spit(dir / "go.0", "");
+  testing::Spit(dir / "go.1", "");
   const pid_t sweep = ::fork();
   REQUIRE(sweep >= 0);
   if (sweep == 0) ::_exit(RunCells(cells, options).ExitCode());
-  WaitForLines(dir / "completions", 2, /*timeout_s=*/20);
-  WaitForLines(dir / "pids", 4, /*timeout_s=*/20);
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  WaitForLines(dir / "completions", 2, /*timeout_s=*/60);
+  WaitForLines(dir / "pids", 4, /*timeout_s=*/60);
+  REQUIRE(Lines(Slurp(dir / "pids")).size() == 4);
   REQUIRE(::kill(sweep, SIGKILL) == 0);
   int status = 0;
   REQUIRE(::waitpid(sweep, &status, 0) == sweep);
@@ -190,21 +195,21 @@ TEST_CASE("A SIGKILLed sweep leaves no children running and a re-run finishes ea
   // the orphans got SIGTERM from the kernel and stop: no process of their groups stays alive
   std::set<int> groups;
   for (const std::string& line : Lines(Slurp(dir / "pids"))) groups.insert(std::stoi(line));
-  REQUIRE(groups.size() >= 4);
+  REQUIRE(groups.size() == 4);
   bool alive = true;
-  for (int wait = 0; wait < 100 && alive; ++wait) {
+  for (int wait = 0; wait < 600 && alive; ++wait) {
     const std::set<int> live = LiveProcessGroups();
     alive = std::any_of(groups.begin(), groups.end(), [&](int g) { return live.count(g) > 0; });
     if (alive) std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   CHECK_FALSE(alive);
-  // each cell started so far either completed or was interrupted (normally 4 started, 2 and 2;
-  // a very slow machine may let one more finish before the kill)
+  // the two released cells completed, the two working ones were interrupted
   const size_t completed = Lines(Slurp(dir / "completions")).size();
-  CHECK(completed >= 2);
-  CHECK(completed + Lines(Slurp(dir / "interrupted")).size() == groups.size());
+  CHECK(completed == 2);
+  CHECK(Lines(Slurp(dir / "interrupted")).size() == 2);
 
   // the re-run skips the two finished cells and runs the rest to completion, each exactly once
+  testing::Spit(dir / "go", "");
   const RunReport report = RunCells(cells, options);
   CHECK(report.skipped == static_cast<int>(completed));
   CHECK(report.done == 6 - static_cast<int>(completed));
@@ -236,8 +241,9 @@ TEST_CASE("SIGINT to the sweep is forwarded: children exit 75 and the sweep repo
                               static_cast<int>(r.stopped_by_signal)));
     ::_exit(r.ExitCode());
   }
-  WaitForLines(dir / "pids", 2, /*timeout_s=*/20);
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  // both running cells have their trap set and work until signalled
+  WaitForLines(dir / "pids", 2, /*timeout_s=*/60);
+  REQUIRE(Lines(Slurp(dir / "pids")).size() == 2);
   REQUIRE(::kill(sweep, SIGINT) == 0);
   int status = 0;
   REQUIRE(::waitpid(sweep, &status, 0) == sweep);
@@ -247,7 +253,8 @@ TEST_CASE("SIGINT to the sweep is forwarded: children exit 75 and the sweep repo
   CHECK(Slurp(dir / "report") == "0 2 3 0 1\n");
   CHECK(Lines(Slurp(dir / "interrupted")).size() == 2);
 
-  // re-running the same sweep continues and completes
+  // re-running the same sweep (its cells released now) continues and completes
+  testing::Spit(dir / "go", "");
   const RunReport report = RunCells(cells, options);
   CHECK(report.done == 5);
   CHECK(report.ExitCode() == 0);

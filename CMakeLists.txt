@@ -44,6 +44,14 @@ if(QWR_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 
+# a unity build (CMAKE_UNITY_BUILD=ON: scripts/test.sh's sanitizer build) compiles each target's
+# sources in batches, except in the targets whose sources give file-local constants the same names
+foreach(_qwr_t qwr_envs_minatar qwr_reports reports_tests)
+  if(TARGET ${_qwr_t})
+    set_target_properties(${_qwr_t} PROPERTIES UNITY_BUILD OFF)
+  endif()
+endforeach()
+
 # what this configuration builds beyond the libraries and the qwr binary: only what was asked for
 set(_qwr_fuzz OFF)
 if(QWR_FUZZ)

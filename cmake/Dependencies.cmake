@@ -38,6 +38,10 @@ if(NOT QWR_PORTABLE)
   else()
     # the archive itself (a group takes libraries, not pkg-config's interface target), then
     # the system libraries pkg-config lists after it
+    if(CMAKE_VERSION VERSION_LESS 3.24)
+      message(FATAL_ERROR "CMake ${CMAKE_VERSION} has no $<LINK_GROUP> (3.24+; Debian 12 has "
+                          "3.25): the libxsmm build needs it, or configure with -DQWR_PORTABLE=ON")
+    endif()
     find_library(QWR_XSMM_LIB NAMES libxsmm.a xsmm HINTS ${libxsmm_LIBRARY_DIRS} NO_DEFAULT_PATH)
     find_library(QWR_XSMM_LIB NAMES libxsmm.a xsmm)
     find_package(Threads REQUIRED)

@@ -8,12 +8,13 @@
 set -euo pipefail
 
 # (a bare Debian root has none of them: MuJoCo's CMake package needs the OpenGL development
-# files, scripts/fresh-check.sh proves the list complete)
+# files, clang's sanitizers and libFuzzer their runtimes; scripts/fresh-check.sh proves the list
+# complete)
 packages=(
   build-essential cmake pkg-config git clang clang-format procps hostname ccache
   libeigen3-dev libmujoco-dev libqhull-dev libsqlite3-dev sqlite3 libfmt-dev catch2
   libbenchmark-dev libcli11-dev libtomlplusplus-dev python3 python3-numpy libxsmm-dev
-  libgl-dev libopengl-dev libglx-dev
+  libgl-dev libopengl-dev libglx-dev libclang-rt-dev
 )
 for arg in "$@"; do
   case "$arg" in

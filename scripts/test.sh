@@ -29,6 +29,8 @@ print_times() {
   done
   echo "test.sh: time total $total s (load: $(cut -d' ' -f1-3 /proc/loadavg))"
 }
+# the times so far also when a step fails
+trap 'rc=$?; if [ "$rc" -ne 0 ]; then step_done failed-step; print_times; fi' EXIT
 
 bash scripts/setup.sh --browser --slurm
 step_done setup.sh

@@ -310,9 +310,11 @@ cmd_merge() {
 }
 
 # results/table1.sqlite, its report and the README's table, from every shard
+# (with the campaign's binary, or $QWR_CAMPAIGN_BINARY: after a change to the report code,
+# `QWR_CAMPAIGN_BINARY=build/harness/app/qwr scripts/campaign.sh merge` writes the report anew)
 rebuild() {
-  local bin
-  bin="$(campaign_binary)"
+  local bin="${QWR_CAMPAIGN_BINARY:-}"
+  [ -n "$bin" ] || bin="$(campaign_binary)"
   local shards=()
   for s in "$results"/shards/*.sqlite; do [ -e "$s" ] && shards+=("$s"); done
   [ ${#shards[@]} -gt 0 ] || die "no shards in $results/shards" 1

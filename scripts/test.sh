@@ -71,7 +71,8 @@ cmake -S . -B "$asan_build" -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_COMPILER=clang+
   -DCMAKE_EXE_LINKER_FLAGS="$sanitize" -DCMAKE_UNITY_BUILD=ON -DCMAKE_UNITY_BUILD_BATCH_SIZE=16 \
   -DQWR_WERROR=ON -DQWR_BUILD_TESTS=ON -DQWR_BUILD_BENCH=OFF -DQWR_FUZZ=ON "${launcher[@]}"
 unit_tests=(qwr core_tests db_tests sweeps_tests reports_tests nn_tests replay_tests qwr_tests
-  awr_tests sac_tests ppo_tests harness_tests fuzz_sweep_spec fuzz_set fuzz_checkpoint)
+  awr_tests sac_tests ppo_tests harness_tests harness_unit_tests fuzz_sweep_spec fuzz_set
+  fuzz_checkpoint)
 # (the target list is read once: grep -q on a pipe would end cmake early, which pipefail fails)
 targets="$(cmake --build "$asan_build" --target help)"
 available=()

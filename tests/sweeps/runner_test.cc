@@ -350,20 +350,28 @@ TEST_CASE("A cell becomes a qwr run command line with its overrides as --set fla
                                              "quick",
                                              "--checkpoint-dir",
                                              "ck"};
-  CHECK(QwrRunCommand(c, {"/bin/qwr", "r.sqlite", "quick", "ck"}) == expected);
+  RunCommandOptions options;
+  options.qwr_binary = "/bin/qwr";
+  options.db = "r.sqlite";
+  options.sweep = "quick";
+  options.checkpoint_dir = "ck";
+  CHECK(QwrRunCommand(c, options) == expected);
   // a sweep with --rerun-stale passes it on (issue 21)
-  RunCommandOptions rerun;
-  rerun.qwr_binary = "/bin/qwr";
-  rerun.db = "r.sqlite";
-  rerun.sweep = "quick";
-  rerun.checkpoint_dir = "ck";
+  RunCommandOptions rerun = options;
   rerun.rerun_stale = true;
   std::vector<std::string> with_flag = expected;
   with_flag.push_back("--rerun-stale");
   CHECK(QwrRunCommand(c, rerun) == with_flag);
+  // a sweep with a deadline gives each run its stop time (issue 21)
+  RunCommandOptions deadline = options;
+  deadline.stop_at = 1800000000.25;
+  std::vector<std::string> with_stop = expected;
+  with_stop.insert(with_stop.end(), {"--stop-at", "1800000000.250"});
+  CHECK(QwrRunCommand(c, deadline) == with_stop);
   // an empty preset is the declared defaults, never qwr run's own default preset (issue 22)
   c.preset.clear();
-  const auto no_preset = QwrRunCommand(c, {"/bin/qwr", "r.sqlite", "quick", ""});
+  options.checkpoint_dir.clear();
+  const auto no_preset = QwrRunCommand(c, options);
   const auto flag = std::find(no_preset.begin(), no_preset.end(), "--preset");
   REQUIRE(flag != no_preset.end());
   CHECK(*(flag + 1) == "defaults");

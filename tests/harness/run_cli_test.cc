@@ -320,6 +320,29 @@ bool WriteLockFree(const std::string& db) {
 // iteration between looks, whatever the load.
 constexpr int kRunWindowMs = 3;
 
+// The iterations the database holds for the run, -1 while it cannot tell (no file, no row, busy).
+// One connection for many looks: a look costs a query, not an open.
+int64_t IterationsNow(sqlite3*& raw, const std::string& db, const std::string& run_id) {
+  if (raw == nullptr) {
+    if (sqlite3_open_v2(db.c_str(), &raw, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
+      sqlite3_close(raw);
+      raw = nullptr;
+      return -1;
+    }
+    sqlite3_busy_timeout(raw, 200);
+  }
+  sqlite3_stmt* stmt = nullptr;
+  int64_t iterations = -1;
+  if (sqlite3_prepare_v2(raw, "SELECT iterations FROM runs WHERE run_id = ?", -1, &stmt, nullptr) ==
+          SQLITE_OK &&
+      sqlite3_bind_text(stmt, 1, run_id.c_str(), -1, SQLITE_TRANSIENT) == SQLITE_OK &&
+      sqlite3_step(stmt) == SQLITE_ROW) {
+    iterations = sqlite3_column_int64(stmt, 0);
+  }
+  sqlite3_finalize(stmt);
+  return iterations;
+}
+
 // Freezes the child (SIGSTOP) once the database shows at least `iterations` iterations, after a
 // further `delay_ms` of running (or as soon as it commits one more), at a moment it holds no
 // write lock, and returns the run as the database holds it then. Nothing of the run moves until
@@ -328,28 +351,34 @@ constexpr int kRunWindowMs = 3;
 std::optional<db::RunRecord> FreezeAfter(const Child& child, const std::string& db,
                                          const std::string& run_id, int iterations, int delay_ms) {
   const auto deadline = Clock::now() + std::chrono::duration<double>(kChildTimeoutSeconds);
+  sqlite3* raw = nullptr;
   std::optional<int64_t> reached;  // the iterations when the wait for the delay began
   double ran_ms = 0;
+  std::optional<db::RunRecord> frozen;
   while (Clock::now() < deadline) {
-    if (kill(child.pid, SIGSTOP) != 0) return std::nullopt;
+    if (kill(child.pid, SIGSTOP) != 0) break;
     siginfo_t info{};
     if (waitid(P_PID, child.pid, &info, WSTOPPED | WEXITED | WNOWAIT) != 0 ||
         info.si_code != CLD_STOPPED) {
-      return std::nullopt;
+      break;
     }
-    const auto run = ReadRun(db, run_id);
-    if (run && run->iterations >= iterations) {
-      if (!reached) reached = run->iterations;
-      if ((ran_ms >= delay_ms || run->iterations > *reached) && WriteLockFree(db)) return run;
+    const int64_t now = IterationsNow(raw, db, run_id);
+    if (now >= iterations) {
+      if (!reached) reached = now;
+      if ((ran_ms >= delay_ms || now > *reached) && WriteLockFree(db)) {
+        frozen = ReadRun(db, run_id);
+        break;
+      }
     }
     const auto resumed = Clock::now();
-    if (kill(child.pid, SIGCONT) != 0) return std::nullopt;
+    if (kill(child.pid, SIGCONT) != 0) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(kRunWindowMs));
     if (reached) {
       ran_ms += std::chrono::duration<double, std::milli>(Clock::now() - resumed).count();
     }
   }
-  return std::nullopt;
+  sqlite3_close(raw);
+  return frozen;
 }
 
 // The seed of the random kill points: $QWR_TEST_KILL_SEED replays a failure.

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <ctime>
 #include <fstream>
 #include <sstream>
 
@@ -26,6 +27,12 @@ double WallClock() {
   using std::chrono::duration;
   using std::chrono::system_clock;
   return duration<double>(system_clock::now().time_since_epoch()).count();
+}
+
+double ProcessCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
 }
 
 double ParseDuration(const std::string& flag, const std::string& text) {

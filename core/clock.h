@@ -12,6 +12,9 @@ namespace qwr::core {
 // it cannot be read or holds no number.
 double WallClock();
 
+// CPU seconds this process has used (CLOCK_PROCESS_CPUTIME_ID).
+double ProcessCpuSeconds();
+
 // Seconds of a duration text: "90", "90s", "45m", "2h", "1h30m", "1.5h", "1d"; UsageError naming
 // `flag` and the valid forms otherwise (also for zero, negative or non-finite durations).
 double ParseDuration(const std::string& flag, const std::string& text);

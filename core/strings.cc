@@ -82,4 +82,21 @@ std::string CsvSafe(std::string_view text) {
   return "'" + copy;
 }
 
+std::string CsvField(std::string_view raw) {
+  const std::string value = CsvSafe(raw);
+  if (value.find_first_of(",\"\r\n") == std::string::npos) return value;
+  std::string out = "\"";
+  for (char c : value) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  return out + "\"";
+}
+
+std::string CsvLine(const std::vector<std::string>& fields) {
+  std::string line;
+  for (size_t i = 0; i < fields.size(); ++i) line += (i ? "," : "") + CsvField(fields[i]);
+  return line + "\n";
+}
+
 }  // namespace qwr::core

@@ -26,6 +26,12 @@ std::string TerminalSafe(std::string_view text);
 // not a number gets a leading apostrophe (the OWASP advice against formula injection).
 std::string CsvSafe(std::string_view text);
 
+// One CSV field: CsvSafe, then quoted per RFC 4180 when it holds a comma, quote, CR or LF.
+std::string CsvField(std::string_view raw);
+
+// The fields as one CSV line (CsvField each), ended by "\n".
+std::string CsvLine(const std::vector<std::string>& fields);
+
 // Comma-joined list.
 std::string Join(const std::vector<std::string>& items, std::string_view sep = ", ");
 

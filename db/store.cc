@@ -231,20 +231,6 @@ double RealTimeNow() {
   return duration<double>(system_clock::now().time_since_epoch()).count();
 }
 
-// one CSV field, quoted per RFC 4180 when it holds a comma, quote, CR or LF; a text a
-// spreadsheet would take for a formula gets a leading apostrophe (core::CsvSafe)
-std::string CsvField(std::string_view raw) {
-  const std::string value = core::CsvSafe(raw);
-  if (value.find_first_of(",\"\r\n") == std::string_view::npos) return value;
-  std::string out = "\"";
-  for (char c : value) {
-    if (c == '"') out += '"';
-    out += c;
-  }
-  out += '"';
-  return out;
-}
-
 }  // namespace
 
 std::string_view StatusName(RunStatus status) {
@@ -732,44 +718,6 @@ std::vector<ArchivedRun> Store::ArchivedRuns() {
   return out;
 }
 
-std::vector<EvalRecord> Store::ArchivedEvals(const std::string& run_id,
-                                             const std::string& archive) {
-  std::vector<EvalRecord> out;
-  if (schema_ < 3) return out;
-  Stmt s = Prepare(
-      "SELECT iteration, env_steps, mean_return, std_return, episodes, wall_seconds FROM "
-      "archived_evals WHERE run_id = ?1 AND archive = ?2 ORDER BY env_steps");
-  s.Bind(1, run_id).Bind(2, archive);
-  while (s.Step()) {
-    out.push_back({s.Int(0), s.Int(1), s.RealOrNan(2), s.RealOrNan(3), s.Int(4), s.Real(5)});
-  }
-  return out;
-}
-
-std::vector<StatRecord> Store::ArchivedIterationStats(const std::string& run_id,
-                                                      const std::string& archive) {
-  std::vector<StatRecord> out;
-  if (schema_ < 3) return out;
-  Stmt s = Prepare(
-      "SELECT iteration, env_steps, key, value FROM archived_iteration_stats WHERE run_id = ?1 "
-      "AND archive = ?2 ORDER BY iteration, key");
-  s.Bind(1, run_id).Bind(2, archive);
-  while (s.Step()) out.push_back({s.Int(0), s.Int(1), s.Text(2), s.RealOrNan(3)});
-  return out;
-}
-
-std::vector<EpisodeRecord> Store::ArchivedEpisodes(const std::string& run_id,
-                                                   const std::string& archive) {
-  std::vector<EpisodeRecord> out;
-  if (schema_ < 3) return out;
-  Stmt s = Prepare(
-      "SELECT iteration, episode, env_steps, return, length FROM archived_episodes WHERE "
-      "run_id = ?1 AND archive = ?2 ORDER BY episode");
-  s.Bind(1, run_id).Bind(2, archive);
-  while (s.Step()) out.push_back({s.Int(0), s.Int(1), s.Int(2), s.RealOrNan(3), s.Int(4)});
-  return out;
-}
-
 LeaseResult Store::AcquireLease(const std::string& run_id, const std::string& host, int64_t pid,
                                 double stale_after_seconds) {
   Transaction tx(*this);
@@ -986,11 +934,24 @@ void Store::DeleteAfterIteration(const std::string& run_id, int64_t iteration) {
   tx.Commit();
 }
 
-std::vector<EvalRecord> Store::Evals(const std::string& run_id) {
-  Stmt s = Prepare(
-      "SELECT iteration, env_steps, mean_return, std_return, episodes, wall_seconds FROM evals "
-      "WHERE run_id = ?1 ORDER BY env_steps");
+namespace {
+
+// the rows of one run from a live table or, given an archive name, from its archived_ twin
+std::string RunRowsSql(std::string_view columns, std::string_view table, std::string_view order,
+                       bool archived) {
+  return fmt::format("SELECT {} FROM {}{} WHERE run_id = ?1{} ORDER BY {}", columns,
+                     archived ? "archived_" : "", table, archived ? " AND archive = ?2" : "",
+                     order);
+}
+
+}  // namespace
+
+std::vector<EvalRecord> Store::ReadEvals(const std::string& run_id, const std::string* archive) {
+  Stmt s =
+      Prepare(RunRowsSql("iteration, env_steps, mean_return, std_return, episodes, wall_seconds",
+                         "evals", "env_steps", archive != nullptr));
   s.Bind(1, run_id);
+  if (archive != nullptr) s.Bind(2, *archive);
   std::vector<EvalRecord> out;
   while (s.Step()) {
     out.push_back({s.Int(0), s.Int(1), s.RealOrNan(2), s.RealOrNan(3), s.Int(4), s.Real(5)});
@@ -998,26 +959,49 @@ std::vector<EvalRecord> Store::Evals(const std::string& run_id) {
   return out;
 }
 
-std::vector<StatRecord> Store::IterationStats(const std::string& run_id) {
-  Stmt s = Prepare(
-      "SELECT iteration, env_steps, key, value FROM iteration_stats WHERE run_id = ?1 "
-      "ORDER BY iteration, key");
+std::vector<StatRecord> Store::ReadIterationStats(const std::string& run_id,
+                                                  const std::string* archive) {
+  Stmt s = Prepare(RunRowsSql("iteration, env_steps, key, value", "iteration_stats",
+                              "iteration, key", archive != nullptr));
   s.Bind(1, run_id);
+  if (archive != nullptr) s.Bind(2, *archive);
   std::vector<StatRecord> out;
-  while (s.Step()) {
-    out.push_back({s.Int(0), s.Int(1), s.Text(2), s.RealOrNan(3)});
-  }
+  while (s.Step()) out.push_back({s.Int(0), s.Int(1), s.Text(2), s.RealOrNan(3)});
   return out;
 }
 
-std::vector<EpisodeRecord> Store::Episodes(const std::string& run_id) {
-  Stmt s = Prepare(
-      "SELECT iteration, episode, env_steps, return, length FROM episodes WHERE run_id = ?1 "
-      "ORDER BY episode");
+std::vector<EpisodeRecord> Store::ReadEpisodes(const std::string& run_id,
+                                               const std::string* archive) {
+  Stmt s = Prepare(RunRowsSql("iteration, episode, env_steps, return, length", "episodes",
+                              "episode", archive != nullptr));
   s.Bind(1, run_id);
+  if (archive != nullptr) s.Bind(2, *archive);
   std::vector<EpisodeRecord> out;
   while (s.Step()) out.push_back({s.Int(0), s.Int(1), s.Int(2), s.RealOrNan(3), s.Int(4)});
   return out;
+}
+
+std::vector<EvalRecord> Store::Evals(const std::string& run_id) {
+  return ReadEvals(run_id, nullptr);
+}
+std::vector<StatRecord> Store::IterationStats(const std::string& run_id) {
+  return ReadIterationStats(run_id, nullptr);
+}
+std::vector<EpisodeRecord> Store::Episodes(const std::string& run_id) {
+  return ReadEpisodes(run_id, nullptr);
+}
+// a database before the archive tables (schema 3) has no archived rows
+std::vector<EvalRecord> Store::ArchivedEvals(const std::string& run_id,
+                                             const std::string& archive) {
+  return schema_ < 3 ? std::vector<EvalRecord>{} : ReadEvals(run_id, &archive);
+}
+std::vector<StatRecord> Store::ArchivedIterationStats(const std::string& run_id,
+                                                      const std::string& archive) {
+  return schema_ < 3 ? std::vector<StatRecord>{} : ReadIterationStats(run_id, &archive);
+}
+std::vector<EpisodeRecord> Store::ArchivedEpisodes(const std::string& run_id,
+                                                   const std::string& archive) {
+  return schema_ < 3 ? std::vector<EpisodeRecord>{} : ReadEpisodes(run_id, &archive);
 }
 
 std::vector<IterationRow> Store::Iterations(const std::string& run_id) {
@@ -1181,7 +1165,7 @@ void Store::ExportCsv(const std::string& dir) {
     const int n = s.Columns();
     for (int c = 0; c < n; ++c) {
       if (c > 0) csv += ',';
-      csv += CsvField(s.ColumnName(c));
+      csv += core::CsvField(s.ColumnName(c));
     }
     csv += "\r\n";
     while (s.Step()) {
@@ -1192,7 +1176,7 @@ void Store::ExportCsv(const std::string& dir) {
         if (s.IsReal(c)) {
           csv += fmt::format("{}", s.Real(c));
         } else {
-          csv += CsvField(s.Text(c));
+          csv += core::CsvField(s.Text(c));
         }
       }
       csv += "\r\n";

@@ -366,6 +366,10 @@ class Store {
   void CheckReadable();
   void MergeOne(const std::string& shard, const std::string& alias);
   RunRecord ReadRun(Stmt& stmt);
+  // a run's rows of evals, iteration_stats or episodes; with an archive, of its archived_ twin
+  std::vector<EvalRecord> ReadEvals(const std::string& run_id, const std::string* archive);
+  std::vector<StatRecord> ReadIterationStats(const std::string& run_id, const std::string* archive);
+  std::vector<EpisodeRecord> ReadEpisodes(const std::string& run_id, const std::string* archive);
 
   std::string path_;
   StoreOptions options_;

@@ -10,12 +10,14 @@
 namespace qwr::harness {
 
 double DefaultSecondsPerIteration(const std::string& algo, const std::string& preset) {
-  // measured per iteration of the paper presets on Hopper (docs/results.md, the campaign log)
+  // wall seconds per iteration of the paper presets on Hopper with one free core, rounded up:
+  // QWR from the campaign's own runs (43-45 s), AWR trax and matched from docs/results.md's cost
+  // table, SAC, PPO and AWR-Peng from the imported shards' cpu_seconds (5.6, 0.19, 0.45 s)
   if (algo == "qwr" && preset == "paper") return 45;
   if (algo == "awr" && preset == "trax") return 21;
   if (algo == "awr" && preset == "matched") return 10;
   if (algo == "awr" && preset == "peng") return 1;
-  if (algo == "sac" && preset == "cleanrl") return 11;
+  if (algo == "sac" && preset == "cleanrl") return 6;
   if (algo == "ppo" && preset == "cleanrl") return 0.5;
   if (algo == "random") return 0.2;
   return kDefaultSecondsPerIteration;

@@ -39,14 +39,6 @@ constexpr std::string_view kCheckpointMagic = "qwr-checkpoint";
 // 5: the run's results versions per component (core::ResultsVersions::Text) instead of the one
 //    results version (format 4 is still read: its number stands for every component)
 constexpr uint64_t kCheckpointFormat = 5;
-// what format-2 checkpoints were computed with: every build before the backend existed
-constexpr std::string_view kLegacyGemmBackend = "eigen 3.4.0 -march=x86-64-v3 threads=1";
-
-double CpuSeconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return ts.tv_sec + ts.tv_nsec * 1e-9;
-}
 
 std::string Host() { return core::CollectProvenance().host; }
 
@@ -596,7 +588,7 @@ int TrainRun(const RunOptions& options) {
   // the first line then shows the first iteration's own rate
   progress.Start(static_cast<double>(experiment->env_steps()));
   const auto start = std::chrono::steady_clock::now();
-  const double cpu_start = CpuSeconds();
+  const double cpu_start = core::ProcessCpuSeconds();
   double last_eval = NAN;
   const std::string name = core::TerminalSafe(fmt::format("{} {} seed {}", r.label, r.env, r.seed));
   // the deadline's prediction of the next iteration's wall time: the last one's, at first the
@@ -627,7 +619,7 @@ int TrainRun(const RunOptions& options) {
       }
       const double wall =
           wall0 + std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      const double cpu = cpu0 + CpuSeconds() - cpu_start;
+      const double cpu = cpu0 + core::ProcessCpuSeconds() - cpu_start;
       db::IterationRecord rec;
       rec.iteration = result.iteration + 1;
       rec.env_steps = result.env_steps;

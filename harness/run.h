@@ -13,6 +13,10 @@
 
 namespace qwr::harness {
 
+// What runs were computed with before the GEMM backend was recorded (format-2 checkpoints,
+// provenance without gemm_backend=): every build before the backend existed.
+inline constexpr std::string_view kLegacyGemmBackend = "eigen 3.4.0 -march=x86-64-v3 threads=1";
+
 struct RunOptions {
   std::string algo = "qwr";
   std::string env = "Hopper";

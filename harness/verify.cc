@@ -10,34 +10,15 @@
 
 #include "algorithms/nn/gemm.h"
 #include "algorithms/registry.h"
+#include "core/clock.h"
 #include "core/error.h"
 #include "core/provenance.h"
 #include "db/store.h"
 #include "harness/experiment.h"
+#include "harness/run.h"
 
 namespace qwr::harness {
 namespace {
-
-double CpuNow() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return ts.tv_sec + ts.tv_nsec * 1e-9;
-}
-
-// one key of the stored provenance text (key=value lines), or `fallback`
-std::string ProvenanceValue(const std::string& text, const std::string& key,
-                            const std::string& fallback) {
-  std::string_view rest = text;
-  while (!rest.empty()) {
-    const size_t end = std::min(rest.find('\n'), rest.size());
-    const std::string_view line = rest.substr(0, end);
-    if (line.size() > key.size() && line.substr(0, key.size()) == key && line[key.size()] == '=') {
-      return std::string(line.substr(key.size() + 1));
-    }
-    rest.remove_prefix(std::min(end + 1, rest.size()));
-  }
-  return fallback;
-}
 
 // equal as stored: the same double, NaN (stored as NULL) for NaN; SQLite keeps a REAL with an
 // integral value as an integer, so -0 reads back as 0
@@ -88,8 +69,8 @@ VerifyResult VerifyRun(const VerifyOptions& options) {
         out.run_id, stored.unreadable.empty() ? stored.Text() : stored.unreadable, current.Text(),
         stale));
   }
-  const std::string backend =
-      ProvenanceValue(run.provenance, "gemm_backend", "eigen 3.4.0 -march=x86-64-v3 threads=1");
+  const std::string backend = core::ProvenanceField(run.provenance, "gemm_backend")
+                                  .value_or(std::string(kLegacyGemmBackend));
   if (backend != nn::GemmBackendString()) {
     throw core::UsageError(fmt::format(
         "run {} was computed with GEMM backend '{}', this binary uses '{}': another backend or "
@@ -125,7 +106,7 @@ VerifyResult VerifyRun(const VerifyOptions& options) {
 
   const algorithms::AlgoConfig config{run.algo, run.preset, run.env, run.suite, run.settings, 0};
   auto experiment = BuildExperiment(config, run.seed, run.budget_steps, eval_episodes);
-  const double cpu0 = CpuNow();
+  const double cpu0 = core::ProcessCpuSeconds();
   for (int64_t i = 1; i <= out.iterations_checked && out.ok(); ++i) {
     const IterationResult r = experiment->RunIteration();
     const db::IterationRow& row = rows[static_cast<size_t>(i - 1)];
@@ -195,10 +176,11 @@ VerifyResult VerifyRun(const VerifyOptions& options) {
     if (!options.quiet && out.ok()) {
       std::fprintf(stderr, "verify %s: iteration %lld/%lld equal (%.1f CPU-s so far)\n",
                    out.run_id.c_str(), static_cast<long long>(i),
-                   static_cast<long long>(out.iterations_checked), CpuNow() - cpu0);
+                   static_cast<long long>(out.iterations_checked),
+                   core::ProcessCpuSeconds() - cpu0);
     }
   }
-  out.cpu_seconds = CpuNow() - cpu0;
+  out.cpu_seconds = core::ProcessCpuSeconds() - cpu0;
   return out;
 }
 

@@ -71,20 +71,8 @@ struct Table {
   bool no_csv = false;  // the page only (its CSV is written another way)
 };
 
-// RFC 4180 quoting; a text a spreadsheet would run as a formula gets a leading apostrophe
-std::string CsvField(const std::string& raw) {
-  const std::string s = core::CsvSafe(raw);
-  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
-  std::string out = "\"";
-  for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return out + "\"";
-}
-
-std::string CsvLine(const std::vector<std::string>& fields) {
-  std::string line;
-  for (size_t i = 0; i < fields.size(); ++i) line += (i ? "," : "") + CsvField(fields[i]);
-  return line + "\n";
-}
+using core::CsvField;
+using core::CsvLine;
 
 std::string MdEscape(const std::string& s) {
   std::string out;

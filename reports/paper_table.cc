@@ -47,19 +47,8 @@ std::optional<double> TrainScoreAt(const RunRecord& run, int64_t step) {
   return sum / static_cast<double>(n);
 }
 
-std::string CsvField(const std::string& raw) {
-  const std::string s = core::CsvSafe(raw);
-  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
-  std::string out = "\"";
-  for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return out + "\"";
-}
-
-std::string CsvLine(const std::vector<std::string>& fields) {
-  std::string line;
-  for (size_t i = 0; i < fields.size(); ++i) line += (i ? "," : "") + CsvField(fields[i]);
-  return line + "\n";
-}
+using core::CsvField;
+using core::CsvLine;
 
 std::string Full(double v) { return std::isnan(v) ? std::string() : fmt::format("{:.10g}", v); }
 std::string Short(double v) { return std::isnan(v) ? std::string("—") : FormatNumber(v); }

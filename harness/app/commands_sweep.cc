@@ -234,7 +234,8 @@ int RunSweep(const SweepFlags& f) {
   std::optional<double> deadline;
   if (!f.deadline.empty())
     deadline = core::WallClock() + core::ParseDuration("--deadline", f.deadline);
-  const harness::CostModel cost = harness::CostModel::FromDatabases(databases, HostName());
+  // the cost model reads every stored iteration: only a dry run and a deadline need it
+  auto cost_model = [&] { return harness::CostModel::FromDatabases(databases, HostName()); };
 
   if (f.dry_run) {
     // nothing is written: the plan, what the databases hold of each cell, and what is left
@@ -243,7 +244,7 @@ int RunSweep(const SweepFlags& f) {
     const double now = core::WallClock();
     fmt::print("{}", sweeps::DescribePlanStates(
                          plan, [&](const sweeps::Cell& c) { return CellState(stored, c, now); }));
-    fmt::print("{}", CostSummary(plan, stored, cost, now));
+    fmt::print("{}", CostSummary(plan, stored, cost_model(), now));
     return 0;
   }
 
@@ -318,7 +319,9 @@ int RunSweep(const SweepFlags& f) {
       return sweeps::QwrRunCommand(c, command);
     };
     options.deadline = deadline;
-    options.predict = [&](const sweeps::Cell& c) { return SecondsLeft(cost, stored, c); };
+    options.predict = [&stored, cost = cost_model()](const sweeps::Cell& c) {
+      return SecondsLeft(cost, stored, c);
+    };
   }
   return sweeps::RunCells(plan.cells, options).ExitCode();
 }

@@ -9,10 +9,15 @@
 
 #include <catch2/catch.hpp>
 #include <filesystem>
+#include <span>
 #include <string>
+#include <vector>
 
+#include "algorithms/registry.h"
 #include "core/error.h"
+#include "core/rng.h"
 #include "db/store.h"
+#include "envs/registry.h"
 #include "harness/experiment.h"
 #include "harness/run.h"
 
@@ -164,15 +169,40 @@ TEST_CASE("the evaluation's mean episode length is stored with every iteration",
   const std::string db = dir.File("runs.sqlite");
   const RunOptions run = SmallRun(db);
   REQUIRE(TrainRun(run) == 0);
-  db::Store store = db::Store::Open(db);
-  int found = 0;
-  for (const db::StatRecord& s : store.IterationStats(ResolveRun(run).run_id)) {
-    if (s.key != "eval/mean_length") continue;
-    ++found;
-    // ChainGrid's episodes are capped by its time limit: a positive whole-step mean
-    CHECK(s.value >= 1);
+  const ResolvedRun r = ResolveRun(run);
+  std::vector<double> stored;
+  {
+    db::Store store = db::Store::Open(db);
+    for (const db::StatRecord& s : store.IterationStats(r.run_id)) {
+      if (s.key == "eval/mean_length") stored.push_back(s.value);
+    }
   }
-  CHECK(found == 3);
+  REQUIRE(stored.size() == 3);
+  // recomputed apart from the loop: after each iteration, the deterministic policy on a fresh
+  // env from the same per-episode seeds ("eval/<e>" of the run seed), steps counted by hand
+  const algorithms::AlgoConfig config{r.algo, r.preset, r.env, r.suite, r.settings, 0};
+  auto experiment = BuildExperiment(config, r.seed, r.budget_steps, run.eval_episodes);
+  auto env = envs::MakeEnv(r.env);
+  std::vector<double> action(env->spec().action.size());
+  std::vector<float> dist(experiment->agent().dist_param_size());
+  for (int i = 0; i < 3; ++i) {
+    experiment->RunIteration();
+    int64_t steps = 0;
+    for (int e = 0; e < run.eval_episodes; ++e) {
+      const uint64_t seed = core::Rng::Derive(r.seed, "eval/" + std::to_string(e)).NextU64();
+      std::span<const double> obs = env->Reset(seed);
+      while (true) {
+        experiment->agent().Act(obs, algorithms::ActMode::kDeterministic, action, dist);
+        const envs::StepResult step = env->Step(action);
+        ++steps;
+        obs = step.obs;
+        if (step.terminated || step.truncated) break;
+      }
+    }
+    INFO("iteration " << i + 1);
+    CHECK(stored[static_cast<size_t>(i)] ==
+          static_cast<double>(steps) / static_cast<double>(run.eval_episodes));
+  }
 }
 
 }  // namespace

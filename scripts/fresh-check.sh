@@ -120,10 +120,13 @@ mount_in /dev/pts /dev/pts --bind
 mount_in shm /dev/shm -t tmpfs -o mode=1777
 # (the /sys mount above is unmounted recursively, its cgroup mounts with it)
 
-# runs one README command in the root as root, with a login-like environment and no tty input
+# runs one README command in the root as root, with a login-like environment and no tty input;
+# each command gets a compiler cache of its own, so that test.sh's builds are timed from nothing
+# (demo.sh's objects never serve them)
 in_root() {
   env -i HOME=/root USER=root LOGNAME=root SHELL=/bin/bash TERM=dumb LANG=C.UTF-8 \
     PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin \
+    CCACHE_DIR="/root/.cache/ccache-$2" \
     chroot "$root" /bin/bash -c "cd /root/qwr && $1" < /dev/null
 }
 
@@ -131,7 +134,7 @@ timed() {
   local name="$1" log="$root/root/logs/$1.log" start rc=0
   say "== $name: uptime before: $(uptime)"
   start=$(date +%s)
-  in_root "scripts/$name.sh" 2>&1 | tee "$log" || rc=$?
+  in_root "scripts/$name.sh" "$name" 2>&1 | tee "$log" || rc=$?
   seconds[$name]=$(($(date +%s) - start))
   say "== $name: exit $rc after ${seconds[$name]} s; uptime after: $(uptime)"
   return "$rc"

@@ -1,3 +1,7 @@
 add_executable(qwr main.cc commands.cc commands_sweep.cc commands_report.cc)
 target_link_libraries(qwr PRIVATE qwr_harness qwr_db qwr_envs_all qwr_sweeps qwr_reports
                                   CLI11::CLI11)
+# the command files compile as one: each would otherwise compile CLI11's header-only
+# implementation at -O3 on its own (about 80 % of each file's compile time); they hold command
+# wiring only, so nothing a run computes depends on it
+set_target_properties(qwr PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)

@@ -1,5 +1,5 @@
 qwr_test(claims_tests SOURCES agent_conformance_test.cc claims_test.cc fidelity_test.cc
-         regression_test.cc sac_ppo_learning_test.cc LIBS qwr_harness qwr_envs_all qwr_db
+         sac_ppo_learning_test.cc ALONE regression_test.cc LIBS qwr_harness qwr_envs_all qwr_db
          qwr_reports)
 # the demo's chain cells (sweeps/quick.toml) through the sweep plan, TrainRun and the report's
 # verdict

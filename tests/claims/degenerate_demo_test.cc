@@ -14,6 +14,7 @@
 #include "reports/load.h"
 #include "sweeps/plan.h"
 #include "sweeps/spec.h"
+#include "tests/temp_dir.h"
 
 namespace qwr::testing {
 namespace {
@@ -40,10 +41,8 @@ TEST_CASE("The demo sweep's chain cells show the state-determines-action case") 
         const harness::ResolvedRun r = harness::ResolveRun(CellOptions(algo, preset, o, env, seed));
         return sweeps::ResolvedCell{r.settings, r.run_id};
       });
-  const fs::path dir = fs::temp_directory_path() / "qwr_degenerate_demo_test";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  const std::string db = (dir / "results.sqlite").string();
+  const qwr::testing::TempDir dir("degenerate_demo");
+  const std::string db = dir / "results.sqlite";
   int cells = 0;
   for (const sweeps::Cell& c : plan.cells) {
     if (c.env.rfind("Chain", 0) != 0) continue;
@@ -75,7 +74,6 @@ TEST_CASE("The demo sweep's chain cells show the state-determines-action case") 
     CHECK(v.verdict == reports::Verdict::kShows);
     CHECK(v.n_seeds >= reports::kMinSeeds);
   }
-  fs::remove_all(dir);
 }
 
 }  // namespace

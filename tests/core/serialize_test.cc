@@ -10,6 +10,7 @@
 #include "core/error.h"
 #include "core/process.h"
 #include "core/strings.h"
+#include "tests/temp_dir.h"
 
 namespace qwr::core {
 namespace {
@@ -43,17 +44,15 @@ TEST_CASE("Reader rejects truncated data and wrong tags with the source named") 
 }
 
 TEST_CASE("WriteFileAtomic replaces a file and leaves no temporary behind") {
-  const auto dir = std::filesystem::temp_directory_path() / "qwr_atomic_test";
-  std::filesystem::create_directories(dir);
-  const std::string path = (dir / "f.bin").string();
+  const testing::TempDir dir("atomic");
+  const std::string path = dir / "f.bin";
   WriteFileAtomic(path, "one");
   WriteFileAtomic(path, "two");
   CHECK(ReadFile(path) == "two");
   int files = 0;
-  for (auto& e : std::filesystem::directory_iterator(dir)) files += e.is_regular_file();
+  for (auto& e : std::filesystem::directory_iterator(dir.path())) files += e.is_regular_file();
   CHECK(files == 1);
-  CHECK_THROWS_AS(ReadFile((dir / "missing").string()), RuntimeError);
-  std::filesystem::remove_all(dir);
+  CHECK_THROWS_AS(ReadFile(dir / "missing"), RuntimeError);
 }
 
 TEST_CASE("Terminal-safe text shows control characters as \\xHH") {
@@ -89,10 +88,8 @@ TEST_CASE("A zombie or a reaped pid is gone; a live one is not") {
 }
 
 TEST_CASE("WriteFileAtomic writes under a temporary name that names host and pid") {
-  const std::string dir = (std::filesystem::temp_directory_path() / "qwr_tmpname_test").string();
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  const std::string path = dir + "/f.ckpt";
+  const testing::TempDir dir("tmpname");
+  const std::string path = dir / "f.ckpt";
   CHECK(TempPathFor(path) == path + ".tmp." + HostName() + "." + std::to_string(::getpid()));
   WriteFileAtomic(path, "x");
   CHECK(ReadFile(path) == "x");
@@ -112,7 +109,6 @@ TEST_CASE("WriteFileAtomic writes under a temporary name that names host and pid
   CHECK(std::filesystem::exists(live));
   CHECK(std::filesystem::exists(other));
   CHECK(std::filesystem::exists(not_ours));
-  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -37,6 +37,7 @@
 #include "core/serialize.h"
 #include "db/store.h"
 #include "harness/run.h"
+#include "tests/temp_dir.h"
 
 extern char** environ;
 
@@ -50,25 +51,7 @@ constexpr int kExitInterrupted = 75;
 // no child may take longer than this; a hung child fails the test instead of hanging it
 constexpr double kChildTimeoutSeconds = 120;
 
-// A fresh folder per test, removed afterwards.
-class TempDir {
- public:
-  TempDir() {
-    std::string pattern = (fs::temp_directory_path() / "qwr_harness_test_XXXXXX").string();
-    if (!mkdtemp(pattern.data())) throw std::runtime_error("mkdtemp failed");
-    path_ = pattern;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  std::string operator/(const std::string& name) const { return (path_ / name).string(); }
-
- private:
-  fs::path path_;
-};
+using qwr::testing::TempDir;
 
 // A spawned `qwr` whose stdout and stderr go to files.
 struct Child {

@@ -20,28 +20,14 @@
 #include "envs/registry.h"
 #include "harness/experiment.h"
 #include "harness/run.h"
+#include "tests/temp_dir.h"
 
 namespace qwr::harness {
 namespace {
 
 namespace fs = std::filesystem;
 
-class TempDir {
- public:
-  TempDir() {
-    std::string pattern = (fs::temp_directory_path() / "qwr_verify_test_XXXXXX").string();
-    if (!mkdtemp(pattern.data())) throw std::runtime_error("mkdtemp failed");
-    path_ = pattern;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  std::string File(const std::string& name) const { return (fs::path(path_) / name).string(); }
-
- private:
-  std::string path_;
-};
+using qwr::testing::TempDir;
 
 void Sql(const std::string& db, const std::string& sql) {
   sqlite3* raw = nullptr;
@@ -82,7 +68,7 @@ VerifyResult Verify(const std::string& db, const std::string& run,
 
 TEST_CASE("verify retrains a stored run and finds every kind of changed row", "[verify]") {
   TempDir dir;
-  const std::string db = dir.File("runs.sqlite");
+  const std::string db = dir / "runs.sqlite";
   const RunOptions run = SmallRun(db);
   REQUIRE(TrainRun(run) == 0);
   const std::string id = ResolveRun(run).run_id;
@@ -166,7 +152,7 @@ TEST_CASE("verify retrains a stored run and finds every kind of changed row", "[
 
 TEST_CASE("the evaluation's mean episode length is stored with every iteration", "[verify]") {
   TempDir dir;
-  const std::string db = dir.File("runs.sqlite");
+  const std::string db = dir / "runs.sqlite";
   const RunOptions run = SmallRun(db);
   REQUIRE(TrainRun(run) == 0);
   const ResolvedRun r = ResolveRun(run);

@@ -2,8 +2,6 @@
 #ifndef QWR_TESTS_SWEEPS_TEST_UTIL_H_
 #define QWR_TESTS_SWEEPS_TEST_UTIL_H_
 
-#include <unistd.h>
-
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -12,32 +10,11 @@
 
 #include "core/hash.h"
 #include "sweeps/plan.h"
+#include "tests/temp_dir.h"
 
 namespace qwr::sweeps::testing {
 
-// A fresh folder removed at the end of the test.
-class TempDir {
- public:
-  explicit TempDir(const std::string& tag) {
-    static int counter = 0;
-    path_ =
-        std::filesystem::temp_directory_path() /
-        ("qwr_sweeps_" + tag + "_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
-    std::filesystem::remove_all(path_);
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  std::string operator/(const std::string& name) const { return (path_ / name).string(); }
-  std::string str() const { return path_.string(); }
-
- private:
-  std::filesystem::path path_;
-};
+using TempDir = qwr::testing::TempDir;
 
 inline std::string Slurp(const std::string& path) {
   std::ifstream in(path, std::ios::binary);

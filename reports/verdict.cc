@@ -35,6 +35,45 @@ Interval TInterval(const Moments& m, double confidence) {
   return {m.mean - h, m.mean + h};
 }
 
+TaskMean TaskMeanInterval(const std::vector<std::vector<double>>& scores, double confidence) {
+  TaskMean out;
+  if (scores.empty()) return {kNaN, kNaN, {kNaN, kNaN}};
+  const double tasks = static_cast<double>(scores.size());
+  double mean = 0.0, var = 0.0, denom = 0.0;
+  bool defined = true;
+  for (const std::vector<double>& task : scores) {
+    const Moments m = MomentsOf(task);
+    mean += m.mean / tasks;
+    if (m.n < 2) {
+      defined = false;
+      continue;
+    }
+    const double v = m.sd * m.sd / m.n;  // the variance of the task's mean
+    var += v;
+    denom += v * v / (m.n - 1);
+  }
+  out.mean = mean;
+  if (!defined) {
+    out.df = kNaN;
+    out.ci = {kNaN, kNaN};
+  } else if (var == 0.0) {
+    // no spread in any task: the t-interval is the point
+    out.df = kNaN;
+    out.ci = {mean, mean};
+  } else {
+    out.df = var * var / denom;
+    const double h = StudentTQuantile(0.5 + confidence / 2.0, out.df) * std::sqrt(var) / tasks;
+    out.ci = {mean - h, mean + h};
+  }
+  return out;
+}
+
+Interval DifferenceInterval(const PaperComparison& c, double confidence) {
+  if (c.se == 0.0) return {c.diff, c.diff};
+  const double h = StudentTQuantile(0.5 + confidence / 2.0, c.df) * c.se;
+  return {c.diff - h, c.diff + h};
+}
+
 double VerdictMargin(double paper_mean) {
   return std::max(kMarginFraction * std::fabs(paper_mean), kMarginFloor);
 }

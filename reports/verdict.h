@@ -52,6 +52,16 @@ struct Interval {
 };
 Interval TInterval(const Moments& m, double confidence);
 
+// The mean over tasks of each task's mean (scores[task][run]) with its t-interval: standard error
+// sqrt(sum_t s_t² / n_t) / T with Welch–Satterthwaite degrees of freedom; with one task, the
+// t-interval of its mean. NaN bounds when a task has fewer than 2 runs.
+struct TaskMean {
+  double mean = 0.0;
+  double df = 0.0;
+  Interval ci;
+};
+TaskMean TaskMeanInterval(const std::vector<std::vector<double>>& scores, double confidence);
+
 // ours - paper with Welch's test from the summary statistics.
 struct PaperComparison {
   double diff = 0.0;
@@ -66,6 +76,9 @@ struct PaperComparison {
 // `paper_spread_is_se`: read the paper's ± as a standard error instead of a std.
 PaperComparison CompareWithPaper(const Moments& ours, const Moments& paper,
                                  bool paper_spread_is_se = false);
+
+// diff ± t_{(1 + confidence) / 2, df} se of a comparison (Welch's interval of the difference).
+Interval DifferenceInterval(const PaperComparison& c, double confidence);
 
 // The margin delta for a paper mean.
 double VerdictMargin(double paper_mean);

@@ -26,6 +26,29 @@ TEST_CASE("A t-interval of the mean is mean ± t sd / sqrt(n) and undefined at n
   CHECK(std::isnan(TInterval({10.0, 0.0, 1}, 0.95).lo));
 }
 
+TEST_CASE("The mean over tasks has a Welch-Satterthwaite t-interval, one task its own") {
+  // one task: the t-interval of its mean
+  const std::vector<double> x = {1.0, 2.0, 4.0};
+  const TaskMean one = TaskMeanInterval({x}, 0.95);
+  const Interval t = TInterval(MomentsOf(x), 0.95);
+  CHECK(one.mean == Approx(7.0 / 3.0));
+  CHECK(one.df == Approx(2.0));
+  CHECK(one.ci.lo == Approx(t.lo));
+  CHECK(one.ci.hi == Approx(t.hi));
+  // two tasks {1, 2, 3} and {10, 20}: variances of the means 1/3 and 25, mean (2 + 15) / 2
+  const TaskMean two = TaskMeanInterval({{1.0, 2.0, 3.0}, {10.0, 20.0}}, 0.90);
+  const double v = 1.0 / 3.0 + 25.0, df = v * v / ((1.0 / 9.0) / 2.0 + 625.0 / 1.0);
+  CHECK(two.mean == Approx(8.5));
+  CHECK(two.df == Approx(df));
+  CHECK(two.ci.hi - two.mean == Approx(StudentTQuantile(0.95, df) * std::sqrt(v) / 2.0));
+  CHECK(two.mean - two.ci.lo == Approx(two.ci.hi - two.mean));
+  // a task of one run: no interval; no spread anywhere: the point
+  CHECK(std::isnan(TaskMeanInterval({{1.0, 2.0}, {3.0}}, 0.95).ci.lo));
+  const TaskMean flat = TaskMeanInterval({{2.0, 2.0}, {4.0, 4.0}}, 0.95);
+  CHECK(flat.ci.lo == 3.0);
+  CHECK(flat.ci.hi == 3.0);
+}
+
 TEST_CASE("0 ± 50 (n = 5) against the paper's 1758 ± 735 is lower, never reproduced") {
   const PaperComparison c = CompareWithPaper({0.0, 50.0, 5}, {1758.0, 735.0, 5});
   // golden_verdict.py

@@ -33,42 +33,34 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // ---------------------------------------------------------------------------------------------
 // tables: one model, rendered as HTML, Markdown and CSV
 
-struct Cell {
-  std::string text;  // shown in HTML and Markdown
-  std::string csv;   // full precision in the CSV
-};
+// shown cells: compact numbers; CSV fields: full precision, empty for NaN
+std::string Txt(std::string s) { return s; }
+std::string Num(double v) { return std::isnan(v) ? "—" : FormatNumber(v); }
+std::string Int(int64_t v) { return std::to_string(v); }
+std::string PlusMinus(double mean, double sd) {
+  if (std::isnan(sd)) return FormatNumber(mean);
+  return fmt::format("{} ± {}", FormatNumber(mean), FormatNumber(sd));
+}
+std::string Bracket(double lo, double hi) {
+  if (std::isnan(lo) || std::isnan(hi)) return "—";
+  return fmt::format("[{}, {}]", FormatNumber(lo), FormatNumber(hi));
+}
+std::string WithCi(const Estimate& e) {
+  if (std::isnan(e.point)) return "—";
+  return FormatNumber(e.point) + " " + Bracket(e.lo, e.hi);
+}
+std::string Full(double v) { return std::isnan(v) ? std::string() : fmt::format("{:.10g}", v); }
 
-Cell Txt(std::string s) { return {s, s}; }
-Cell Num(double v) {
-  if (std::isnan(v)) return {"—", ""};
-  return {FormatNumber(v), fmt::format("{:.10g}", v)};
-}
-Cell Int(int64_t v) { return {std::to_string(v), std::to_string(v)}; }
-Cell PlusMinus(double mean, double sd) {
-  if (std::isnan(sd)) return {FormatNumber(mean), fmt::format("{:.10g}", mean)};
-  return {fmt::format("{} ± {}", FormatNumber(mean), FormatNumber(sd)),
-          fmt::format("{:.10g}", mean)};
-}
-Cell WithCi(const Estimate& e) {
-  if (std::isnan(e.point)) return {"—", ""};
-  return {fmt::format("{} [{}, {}]", FormatNumber(e.point), FormatNumber(e.lo), FormatNumber(e.hi)),
-          fmt::format("{:.10g}", e.point)};
-}
-
+// a table shown on the page and written as <id>.csv: the page shows compact cells with ± and
+// intervals, the CSV has ASCII snake_case headers and one value per column
 struct Table {
   std::string id;  // file stem of the CSV
   std::string title;
   std::vector<std::string> columns;
-  std::vector<std::vector<Cell>> rows;
-  // extra CSV-only columns (e.g. CI bounds) appended after the shown ones
-  std::vector<std::string> csv_extra_columns;
-  std::vector<std::vector<std::string>> csv_extra;
-  // indices of rows written to the CSV only (long tables are thinned on the page)
-  std::set<size_t> csv_only;
-  // when set, the CSV is these columns and rows instead (ASCII snake_case, one value each)
+  std::vector<std::vector<std::string>> rows;
   std::vector<std::string> csv_columns;
-  std::vector<std::vector<std::string>> csv_rows;
-  bool no_csv = false;  // the page only (its CSV is written another way)
+  std::vector<std::vector<std::string>> csv_rows;  // every row (the page may show fewer)
+  bool no_csv = false;                             // the page only (its CSV is written another way)
 };
 
 using core::CsvField;
@@ -121,6 +113,11 @@ class Document {
 
   // renders the table and writes <id>.csv (rows of several calls with the same id are appended)
   void AddTable(const Table& t) {
+    if (!t.no_csv) {
+      std::string& csv = csv_[t.id];
+      if (csv.empty()) csv = CsvLine(t.csv_columns);
+      for (const auto& fields : t.csv_rows) csv += CsvLine(fields);
+    }
     if (t.rows.empty()) {
       Paragraph(t.title + ": no rows.", "note");
       return;
@@ -133,41 +130,18 @@ class Document {
     md_ += "\n|";
     for (size_t i = 0; i < t.columns.size(); ++i) md_ += " --- |";
     md_ += "\n";
-    for (size_t r = 0; r < t.rows.size(); ++r) {
-      if (t.csv_only.count(r)) continue;
-      const std::vector<Cell>& row = t.rows[r];
+    for (const std::vector<std::string>& row : t.rows) {
       html_ += "<tr>";
       md_ += "|";
       for (const auto& cell : row) {
-        html_ += "<td>" + EscapeXml(cell.text) + "</td>";
-        md_ += " " + MdEscape(cell.text) + " |";
+        html_ += "<td>" + EscapeXml(cell) + "</td>";
+        md_ += " " + MdEscape(cell) + " |";
       }
       html_ += "</tr>\n";
       md_ += "\n";
     }
     html_ += "</tbody>\n</table>\n";
     md_ += "\n";
-    // csv
-    if (t.no_csv) return;
-    std::string& csv = csv_[t.id];
-    if (!t.csv_columns.empty()) {
-      if (csv.empty()) csv = CsvLine(t.csv_columns);
-      for (const auto& fields : t.csv_rows) csv += CsvLine(fields);
-      return;
-    }
-    if (csv.empty()) {
-      std::vector<std::string> header = t.columns;
-      header.insert(header.end(), t.csv_extra_columns.begin(), t.csv_extra_columns.end());
-      csv = CsvLine(header);
-    }
-    for (size_t r = 0; r < t.rows.size(); ++r) {
-      std::vector<std::string> fields;
-      for (const auto& cell : t.rows[r]) fields.push_back(cell.csv);
-      if (r < t.csv_extra.size()) {
-        fields.insert(fields.end(), t.csv_extra[r].begin(), t.csv_extra[r].end());
-      }
-      csv += CsvLine(fields);
-    }
   }
 
   // inline in HTML; a file beside report.md
@@ -334,6 +308,7 @@ class Builder {
     }
     reference_ = LoadReference(options_.reference_path.empty() ? DefaultReferencePath()
                                                                : options_.reference_path);
+    palette_ = LabelPalette::InOrder(Ordered(all_, LabelOf), options_.label_order);
   }
 
   ReportSummary Build() {
@@ -489,6 +464,7 @@ class Builder {
     o.reps = options_.comparison_reps;
     o.confidence = options_.confidence;
     o.bootstrap_seed = options_.bootstrap_seed;
+    o.palette = palette_;
     return o;
   }
 
@@ -502,9 +478,7 @@ class Builder {
     grid.title = "Table 1 (QWR paper, 100K env steps) and ours: paper; ours (n); verdict";
     grid.columns = r.grid_columns;
     for (const auto& row : r.grid_rows) {
-      std::vector<Cell> cells;
-      for (const std::string& c : row) cells.push_back(Txt(c));
-      grid.rows.push_back(std::move(cells));
+      grid.rows.push_back(row);
     }
     grid.no_csv = true;  // its CSV is written whole below
     doc_.AddTable(grid);
@@ -513,9 +487,7 @@ class Builder {
     detail.title = "Table 1 cell by cell (paper_table.csv)";
     detail.columns = r.detail_columns;
     for (const auto& row : r.detail_rows) {
-      std::vector<Cell> cells;
-      for (const std::string& c : row) cells.push_back(Txt(c));
-      detail.rows.push_back(std::move(cells));
+      detail.rows.push_back(row);
     }
     detail.no_csv = true;  // its CSV is written whole below
     doc_.AddTable(detail);
@@ -526,9 +498,7 @@ class Builder {
     claims.title = "The paper's claim per env, from our runs only (paper_claims.csv)";
     claims.columns = r.claim_columns;
     for (const auto& row : r.claim_rows) {
-      std::vector<Cell> cells;
-      for (const std::string& c : row) cells.push_back(Txt(c));
-      claims.rows.push_back(std::move(cells));
+      claims.rows.push_back(row);
     }
     claims.no_csv = true;  // its CSV is written whole below
     doc_.AddTable(claims);
@@ -548,9 +518,7 @@ class Builder {
       t.title = "MinAtar (ours) beside Atari (QWR paper Table 2)";
       t.columns = m.columns;
       for (const auto& row : m.rows) {
-        std::vector<Cell> cells;
-        for (const std::string& c : row) cells.push_back(Txt(c));
-        t.rows.push_back(std::move(cells));
+        t.rows.push_back(row);
       }
       t.no_csv = true;  // its CSV is written whole below
       doc_.AddTable(t);
@@ -566,13 +534,15 @@ class Builder {
         "evaluation at or before S; at the budget, each run's own budget is used. A second "
         "score, in final_scores.csv (train_*) and runs.csv (train_score, train_episodes), is "
         "CleanRL's: the mean return of the run's training episodes whose last step lies in "
-        "(S - {}, S], with their count. The interval of one label's mean (final scores, the "
-        "paper table) and of ours − paper is a t-interval, honest at a few seeds; the other "
-        "confidence intervals are {} percentile bootstrap intervals (too narrow at a few seeds); "
+        "(S - {}, S], with their count. Intervals that must be honest at a few seeds are "
+        "t-intervals: one label's mean (final scores, the paper table), ours − paper, the mean "
+        "normalized score (aggregates) and the per-environment differences (Welch). The others "
+        "are {} percentile bootstrap intervals, too narrow at a few seeds: IQM, median and "
+        "optimality gap over two or more tasks, probability of improvement, performance "
+        "profiles, curve bands, and the state-determines-action rule (its own fixed rule); "
         "bootstrap seed {}, {} replicates for aggregates, {} for performance profiles and "
-        "probability of improvement, {} for per-environment differences and curve bands. Quantiles "
-        "use linear "
-        "interpolation (numpy's default); std uses n - 1.",
+        "probability of improvement, {} for the chains' returns and curve bands. Quantiles use "
+        "linear interpolation (numpy's default); std uses n - 1.",
         kTrainingScoreWindow, Ci(options_.confidence), options_.bootstrap_seed,
         options_.aggregate_reps, options_.profile_reps, options_.comparison_reps));
   }
@@ -624,20 +594,17 @@ class Builder {
             if (s.size() < 2) return "— (n = 1)";
             return fmt::format("[{}, {}]", FormatNumber(ci.lo), FormatNumber(ci.hi));
           };
-          std::vector<Cell> row = {Txt(suite),
-                                   Txt(env),
-                                   Txt(label),
-                                   Txt(step_text),
-                                   Int(static_cast<int64_t>(s.size())),
-                                   PlusMinus(mean, sd),
-                                   Txt(fmt::format("{} [{}, {}]", FormatNumber(Median(s)),
-                                                   FormatNumber(q25), FormatNumber(q75))),
-                                   Txt(interval())};
+          std::vector<std::string> row = {Txt(suite),
+                                          Txt(env),
+                                          Txt(label),
+                                          Txt(step_text),
+                                          Int(static_cast<int64_t>(s.size())),
+                                          PlusMinus(mean, sd),
+                                          Txt(fmt::format("{} [{}, {}]", FormatNumber(Median(s)),
+                                                          FormatNumber(q25), FormatNumber(q75))),
+                                          Txt(interval())};
           const ReferenceRow* ref =
               FindReference(reference_, suite, env, PaperName(label, group), at);
-          const auto full = [](double v) {
-            return std::isnan(v) ? std::string() : fmt::format("{:.10g}", v);
-          };
           std::string paper_mean, paper_std, paper_steps, diff, in_ci, source;
           if (ref) {
             row.push_back(Txt(ref->spread ? fmt::format("{} ± {}", FormatNumber(ref->value),
@@ -653,10 +620,10 @@ class Builder {
               in_ci = ref->value >= ci.lo && ref->value <= ci.hi ? "yes" : "no";
             }
             row.push_back(Txt(in_ci));
-            paper_mean = full(ref->value);
-            paper_std = ref->spread ? full(*ref->spread) : "";
+            paper_mean = Full(ref->value);
+            paper_std = ref->spread ? Full(*ref->spread) : "";
             paper_steps = std::to_string(ref->env_steps);
-            diff = full(mean - ref->value);
+            diff = Full(mean - ref->value);
             source = ref->source;
           } else {
             for (int k = 0; k < 4; ++k) row.push_back(Txt(k == 0 ? "—" : ""));
@@ -686,21 +653,21 @@ class Builder {
                                 group.front()->config,
                                 std::to_string(at),
                                 std::to_string(s.size()),
-                                full(mean),
-                                full(sd),
-                                full(Median(s)),
-                                full(q25),
-                                full(q75),
-                                s.size() < 2 ? "" : full(ci.lo),
-                                s.size() < 2 ? "" : full(ci.hi),
+                                Full(mean),
+                                Full(sd),
+                                Full(Median(s)),
+                                Full(q25),
+                                Full(q75),
+                                s.size() < 2 ? "" : Full(ci.lo),
+                                s.size() < 2 ? "" : Full(ci.hi),
                                 paper_mean,
                                 paper_std,
                                 paper_steps,
                                 diff,
                                 in_ci,
                                 source,
-                                train.empty() ? "" : full(Mean(train)),
-                                train.size() > 1 ? full(StdDev(train)) : "",
+                                train.empty() ? "" : Full(Mean(train)),
+                                train.size() > 1 ? Full(StdDev(train)) : "",
                                 std::to_string(train.size()),
                                 std::to_string(train_episodes)});
         }
@@ -737,6 +704,16 @@ class Builder {
     t.id = "runtime";
     t.title = "Runtime per run (done runs)";
     t.columns = {"suite", "env", "label", "n", "wall s (mean ± std)", "CPU s (mean ± std)"};
+    // seconds per run, named as in runs.csv
+    t.csv_columns = {"suite",
+                     "env",
+                     "label",
+                     "config",
+                     "n",
+                     "wall_seconds_mean",
+                     "wall_seconds_std",
+                     "cpu_seconds_mean",
+                     "cpu_seconds_std"};
     for (const std::string& env : Ordered(done_, [](const RunRecord& r) { return r.env; })) {
       const Runs in_env = Filter(done_, [&](const RunRecord& r) { return r.env == env; });
       for (const std::string& label : Ordered(in_env, LabelOf)) {
@@ -749,13 +726,17 @@ class Builder {
         t.rows.push_back({Txt(g.front()->suite), Txt(env), Txt(label),
                           Int(static_cast<int64_t>(g.size())), PlusMinus(Mean(wall), StdDev(wall)),
                           PlusMinus(Mean(cpu), StdDev(cpu))});
+        t.csv_rows.push_back({g.front()->suite, env, label, g.front()->config,
+                              std::to_string(g.size()), Full(Mean(wall)), Full(StdDev(wall)),
+                              Full(Mean(cpu)), Full(StdDev(cpu))});
       }
     }
     doc_.AddTable(t);
   }
 
-  // one plot of every label's mean curve on env `env` against `axis` (steps or wall seconds)
-  void CurvePlot(const std::string& env, const Runs& in_env, bool wall) {
+  // one plot of every label's mean curve on env `env` against env steps or wall seconds, and
+  // its rows of curves.csv (the rows only when `plot` is false)
+  void CurvePlot(const std::string& env, const Runs& in_env, bool wall, bool plot) {
     PlotSpec spec;
     spec.title = fmt::format("{}: return vs {}", env, wall ? "wall time" : "env steps");
     spec.x_label = wall ? "wall-clock seconds" : "env steps";
@@ -771,7 +752,7 @@ class Builder {
     if (!any) return;
     const std::vector<double> grid = LinearGrid(0.0, x_max, options_.curve_points);
     std::string csv;
-    for (const std::string& label : Ordered(in_env, LabelOf)) {
+    for (const std::string& label : palette_.Sorted(Ordered(in_env, LabelOf))) {
       const Runs g = Filter(in_env, [&](const RunRecord& r) { return LabelOf(r) == label; });
       std::vector<std::vector<double>> curves;
       for (const RunRecord* r : g) {
@@ -791,7 +772,7 @@ class Builder {
       const bool still = Lower(g.front()->suite) == "mujoco" && AliveBonusOnly(g, budget);
       spec.series.push_back(
           {fmt::format("{} (n={}){}", label, g.size(), still ? ", alive bonus only" : ""), grid,
-           band.mean, band.lo, band.hi});
+           band.mean, band.lo, band.hi, palette_.Style(label)});
       for (size_t i = 0; i < grid.size(); ++i) {
         if (band.n[i] == 0) continue;
         csv += CsvLine({g.front()->suite, env, label, wall ? "wall_seconds" : "env_steps",
@@ -805,8 +786,10 @@ class Builder {
         "grid points and never extrapolated beyond its first or last evaluation; shaded band: "
         "{} percentile bootstrap CI of the mean over runs ({} replicates, seed {}).",
         grid.size(), Ci(options_.confidence), options_.comparison_reps, options_.bootstrap_seed);
-    doc_.AddPlot(LinePlotSvg(spec), fmt::format("curve_{}_{}", env, wall ? "wall" : "steps"),
-                 spec.title);
+    if (plot) {
+      doc_.AddPlot(LinePlotSvg(spec), fmt::format("curve_{}_{}", env, wall ? "wall" : "steps"),
+                   spec.title);
+    }
     if (!curves_header_written_) {
       doc_.RawCsv("curves",
                   CsvLine({"suite", "env", "label", "axis", "x", "mean", "lo", "hi", "n"}));
@@ -817,14 +800,24 @@ class Builder {
 
   void Curves() {
     doc_.Heading(2, "Learning curves", "curves");
+    // a chain of the state-determines-action section has its curves in its one figure there
+    const std::vector<std::string> chains =
+        Ordered(ChainRuns(), [](const RunRecord& r) { return r.env; });
     for (const std::string& env : Ordered(done_, [](const RunRecord& r) { return r.env; })) {
       const Runs in_env = Filter(done_, [&](const RunRecord& r) { return r.env == env; });
-      doc_.Heading(3, env);
-      CurvePlot(env, in_env, /*wall=*/false);
+      const bool chain = std::find(chains.begin(), chains.end(), env) != chains.end();
+      if (!chain) doc_.Heading(3, env);
+      CurvePlot(env, in_env, /*wall=*/false, /*plot=*/!chain);
       // wall-clock plots only when some run lasted more than a minute
       double longest = 0.0;
       for (const RunRecord* r : in_env) longest = std::max(longest, r->wall_seconds);
-      if (longest > 60.0) CurvePlot(env, in_env, /*wall=*/true);
+      if (longest > 60.0) CurvePlot(env, in_env, /*wall=*/true, /*plot=*/!chain);
+    }
+    if (!chains.empty()) {
+      doc_.Paragraph(fmt::format(
+          "{}: the curves of every label are in the state-determines-action section (one figure "
+          "per chain); their rows are in curves.csv.",
+          core::Join(chains)));
     }
   }
 
@@ -851,6 +844,7 @@ class Builder {
     norm.id = "normalization";
     norm.title = "Normalization, suite " + suite;
     norm.columns = {"suite", "env", "random", "random n", "reference", "reference source"};
+    norm.csv_columns = {"suite", "env", "random", "random_n", "reference", "reference_source"};
     std::map<std::string, std::pair<double, double>> bounds;  // env → (random, reference)
     std::vector<std::string> notes;
     for (const std::string& env : envs) {
@@ -885,6 +879,9 @@ class Builder {
       norm.rows.push_back({Txt(suite), Txt(env), random.empty() ? Txt("—") : Num(Mean(random)),
                            Int(static_cast<int64_t>(random.size())),
                            reference ? Num(*reference) : Txt("—"), Txt(source)});
+      norm.csv_rows.push_back({suite, env, random.empty() ? "" : Full(Mean(random)),
+                               std::to_string(random.size()), reference ? Full(*reference) : "",
+                               source});
     }
     doc_.Paragraph(fmt::format(
         "Normalized score = (score − random) / (reference − random); random = the mean score of "
@@ -921,19 +918,19 @@ class Builder {
       return ts;
     };
 
+    // per label: the rliable aggregates over two or more tasks; over one task only the mean
+    // (its median and mean over tasks are the task's mean, its IQM a trimmed mean of its runs)
     Table agg;
     agg.id = "aggregates";
     agg.title = fmt::format(
-        "Aggregates of normalized scores, suite {} ({} CIs, stratified bootstrap, "
-        "{} replicates, seed {})",
-        suite, Ci(options_.confidence), options_.aggregate_reps, options_.bootstrap_seed);
-    agg.columns = {"suite", "label", "tasks", "runs"};
-    for (Aggregate a :
-         {Aggregate::kIqm, Aggregate::kMedian, Aggregate::kMean, Aggregate::kOptimalityGap}) {
-      agg.columns.emplace_back(AggregateName(a));
-      agg.csv_extra_columns.push_back(std::string(AggregateName(a)) + " lo");
-      agg.csv_extra_columns.push_back(std::string(AggregateName(a)) + " hi");
-    }
+        "Aggregates of normalized scores, suite {} (mean: {} t-interval; IQM, median and "
+        "optimality gap: {} stratified percentile bootstrap, {} replicates, seed {})",
+        suite, Ci(options_.confidence), Ci(options_.confidence), options_.aggregate_reps,
+        options_.bootstrap_seed);
+    agg.columns = {"suite", "label", "tasks", "runs", "mean", "IQM", "median", "optimality gap"};
+    // long form: one statistic per row, with the method of its interval
+    agg.csv_columns = {"suite", "label", "tasks", "envs",  "runs",    "statistic",
+                       "value", "ci_lo", "ci_hi", "ci_df", "interval"};
     PlotSpec profile;
     profile.title = "Performance profiles, suite " + suite;
     double tau_max = 1.0;
@@ -944,31 +941,47 @@ class Builder {
     }
     const std::vector<double> taus = LinearGrid(0.0, tau_max, options_.profile_points);
     std::string profile_csv;
-    for (const std::string& l : labels) {
+    std::set<std::string> single;  // the envs of the labels with one task
+    for (const std::string& l : palette_.Sorted(labels)) {
       std::vector<std::string> on;
       for (const auto& [env, v] : normalized[l]) on.push_back(env);
       if (on.empty()) continue;
       const TaskScores ts = task_scores(l, on);
       size_t runs = 0;
       for (const auto& v : ts) runs += v.size();
-      std::vector<Cell> row = {Txt(suite), Txt(l), Int(static_cast<int64_t>(on.size())),
-                               Int(static_cast<int64_t>(runs))};
-      std::vector<std::string> extra;
-      for (Aggregate a :
-           {Aggregate::kIqm, Aggregate::kMedian, Aggregate::kMean, Aggregate::kOptimalityGap}) {
-        core::Rng rng = Stream(fmt::format("aggregate/{}/{}/{}", suite, l, AggregateName(a)));
-        const Estimate e =
-            BootstrapAggregate(ts, a, options_.aggregate_reps, rng, options_.confidence);
-        row.push_back(WithCi(e));
-        extra.push_back(fmt::format("{:.10g}", e.lo));
-        extra.push_back(fmt::format("{:.10g}", e.hi));
+      const std::vector<std::string> lead = {suite, l, std::to_string(on.size()),
+                                             core::Join(on, ";"), std::to_string(runs)};
+      const auto csv_row = [&](std::string_view statistic, double value, double lo, double hi,
+                               double df, std::string_view interval) {
+        std::vector<std::string> row = lead;
+        row.insert(row.end(), {std::string(statistic), Full(value), Full(lo), Full(hi), Full(df),
+                               std::string(interval)});
+        agg.csv_rows.push_back(std::move(row));
+      };
+      const TaskMean m = TaskMeanInterval(ts, options_.confidence);
+      std::vector<std::string> row = {Txt(suite), Txt(l), Int(static_cast<int64_t>(on.size())),
+                                      Int(static_cast<int64_t>(runs)),
+                                      Num(m.mean) + " " + Bracket(m.ci.lo, m.ci.hi)};
+      csv_row("mean", m.mean, m.ci.lo, m.ci.hi, m.df, "t");
+      if (on.size() == 1) {
+        single.insert(on.front());
+        for (int k = 0; k < 3; ++k) row.push_back("— (one task)");
+      } else {
+        for (Aggregate a : {Aggregate::kIqm, Aggregate::kMedian, Aggregate::kOptimalityGap}) {
+          core::Rng rng = Stream(fmt::format("aggregate/{}/{}/{}", suite, l, AggregateName(a)));
+          const Estimate e =
+              BootstrapAggregate(ts, a, options_.aggregate_reps, rng, options_.confidence);
+          row.push_back(WithCi(e));
+          std::string name = Lower(std::string(AggregateName(a)));
+          std::replace(name.begin(), name.end(), ' ', '_');
+          csv_row(name, e.point, e.lo, e.hi, kNaN, "stratified_percentile_bootstrap");
+        }
       }
       agg.rows.push_back(std::move(row));
-      agg.csv_extra.push_back(std::move(extra));
       core::Rng rng = Stream(fmt::format("profile/{}/{}", suite, l));
       const Profile p =
           PerformanceProfile(ts, taus, options_.profile_reps, rng, options_.confidence);
-      profile.series.push_back({l, p.tau, p.fraction, p.lo, p.hi});
+      profile.series.push_back({l, p.tau, p.fraction, p.lo, p.hi, palette_.Style(l)});
       for (size_t i = 0; i < p.tau.size(); ++i) {
         profile_csv += CsvLine({suite, l, fmt::format("{:.10g}", p.tau[i]),
                                 fmt::format("{:.10g}", p.fraction[i]),
@@ -976,19 +989,33 @@ class Builder {
       }
     }
     doc_.AddTable(agg);
-    doc_.Paragraph(
-        "IQM: 25 % trimmed mean of all runs × tasks pooled; median and mean: over tasks of the "
-        "per-task mean; optimality gap: 1 − mean(min(score, 1)). Stratified bootstrap: runs are "
-        "resampled within each task.",
-        "note");
+    std::vector<std::string> agg_notes = {fmt::format(
+        "Mean: over tasks of the per-task mean, with a {} t-interval (standard error "
+        "sqrt(Σ s²/n) / tasks, Welch–Satterthwaite df; honest at a few runs). IQM: 25 % trimmed "
+        "mean of all runs × tasks pooled; median: over tasks of the per-task mean; optimality "
+        "gap: 1 − mean(min(score, 1)); their intervals are stratified percentile bootstrap "
+        "intervals (runs resampled within each task), which are too narrow at a few runs per "
+        "task.",
+        Ci(options_.confidence))};
+    if (!single.empty()) {
+      agg_notes.push_back(fmt::format(
+          "One task ({}): the median and mean over one task are that task's mean and its IQM is "
+          "a trimmed mean of its runs, not three statistics, so a label with one task shows the "
+          "mean with its t-interval only.",
+          core::Join(std::vector<std::string>(single.begin(), single.end()))));
+    }
+    doc_.Paragraph(core::Join(agg_notes, " "), "note");
 
     // probability of improvement per label pair on their common tasks
     Table poi;
     poi.id = "probability_of_improvement";
-    poi.title = fmt::format("Probability of improvement P(X > Y), suite {} ({} CI, {} replicates)",
-                            suite, Ci(options_.confidence), options_.profile_reps);
-    poi.columns = {"suite", "X", "Y", "common tasks", "P(X > Y)"};
-    poi.csv_extra_columns = {"lo", "hi"};
+    poi.title = fmt::format(
+        "Probability of improvement P(X > Y), suite {} ({} stratified percentile bootstrap CI, {} "
+        "replicates)",
+        suite, Ci(options_.confidence), options_.profile_reps);
+    poi.columns = {"suite", "X", "Y", "common tasks", "P(X > Y)", "exact p (one task)"};
+    poi.csv_columns = {"suite",     "x",     "y",     "common_tasks",
+                       "p_improve", "ci_lo", "ci_hi", "mann_whitney_p"};
     for (size_t i = 0; i < labels.size(); ++i) {
       for (size_t j = i + 1; j < labels.size(); ++j) {
         std::vector<std::string> common;
@@ -1000,12 +1027,27 @@ class Builder {
         const Estimate e = BootstrapProbabilityOfImprovement(
             task_scores(labels[i], common), task_scores(labels[j], common), options_.profile_reps,
             rng, options_.confidence);
+        // over one task, the exact two-sided Mann–Whitney p of P(X > Y) = 0.5 (honest at any n)
+        double exact = kNaN;
+        if (common.size() == 1) {
+          const std::vector<double>& x = normalized[labels[i]][common.front()];
+          const std::vector<double>& y = normalized[labels[j]][common.front()];
+          exact = std::min(1.0, 2.0 * std::min(ExactMannWhitneyP(x, y), ExactMannWhitneyP(y, x)));
+        }
         poi.rows.push_back({Txt(suite), Txt(labels[i]), Txt(labels[j]),
-                            Int(static_cast<int64_t>(common.size())), WithCi(e)});
-        poi.csv_extra.push_back({fmt::format("{:.10g}", e.lo), fmt::format("{:.10g}", e.hi)});
+                            Int(static_cast<int64_t>(common.size())), WithCi(e), Num(exact)});
+        poi.csv_rows.push_back({suite, labels[i], labels[j], std::to_string(common.size()),
+                                Full(e.point), Full(e.lo), Full(e.hi), Full(exact)});
       }
     }
     doc_.AddTable(poi);
+    doc_.Paragraph(
+        "At a few runs the percentile bootstrap of P(X > Y) is too narrow: [0, 0] or [1, 1] only "
+        "says that every resample ordered the runs the same way. Over one common task the exact "
+        "two-sided Mann–Whitney p of P(X > Y) = 0.5 (its permutation distribution, mid-ranks for "
+        "ties) stands beside it; the paper's claim per env is judged by the exact test too (the "
+        "paper table section).",
+        "note");
 
     profile.caption = fmt::format(
         "Fraction of runs with normalized score > τ, averaged over tasks; {} τ values from 0 to "
@@ -1026,11 +1068,12 @@ class Builder {
     Table t;
     t.id = "welch";
     t.title = fmt::format(
-        "Per-environment comparisons (Welch's t-test; {} bootstrap CI of the "
-        "difference of means, {} replicates)",
-        Ci(options_.confidence), options_.comparison_reps);
+        "Per-environment comparisons (Welch's t-test and its {} t-interval of the difference of "
+        "means)",
+        Ci(options_.confidence));
     t.columns = {"suite", "env", "X", "Y", "n X", "n Y", "mean X − mean Y", "CI", "t", "df", "p"};
-    t.csv_extra_columns = {"ci_lo", "ci_hi"};
+    t.csv_columns = {"suite", "env",   "x",     "y", "n_x", "n_y",
+                     "diff",  "ci_lo", "ci_hi", "t", "df",  "p"};
     for (const std::string& env : envs) {
       for (size_t i = 0; i < labels.size(); ++i) {
         for (size_t j = i + 1; j < labels.size(); ++j) {
@@ -1043,17 +1086,16 @@ class Builder {
           const std::vector<double> x = scores(labels[i]), y = scores(labels[j]);
           if (x.size() < 2 || y.size() < 2) continue;
           const WelchResult w = WelchTTest(x, y);
-          core::Rng rng = Stream(fmt::format("difference/{}/{}/{}", env, labels[i], labels[j]));
-          const Estimate d =
-              BootstrapMeanDifference(x, y, options_.comparison_reps, rng, options_.confidence);
+          // the interval of the same test: diff ± t_df se (reports/verdict.h)
+          const PaperComparison c = CompareWithPaper(MomentsOf(x), MomentsOf(y));
+          const Interval d = DifferenceInterval(c, options_.confidence);
           t.rows.push_back({Txt(in_suite.front()->suite), Txt(env), Txt(labels[i]), Txt(labels[j]),
                             Int(static_cast<int64_t>(x.size())),
-                            Int(static_cast<int64_t>(y.size())), Num(d.point),
-                            // the CSV's CI column names the interval; ci_lo and ci_hi hold it
-                            Cell{fmt::format("[{}, {}]", FormatNumber(d.lo), FormatNumber(d.hi)),
-                                 fmt::format("[{:.10g}, {:.10g}]", d.lo, d.hi)},
+                            Int(static_cast<int64_t>(y.size())), Num(c.diff), Bracket(d.lo, d.hi),
                             Num(w.t), Num(w.df), Num(w.p)});
-          t.csv_extra.push_back({fmt::format("{:.10g}", d.lo), fmt::format("{:.10g}", d.hi)});
+          t.csv_rows.push_back({in_suite.front()->suite, env, labels[i], labels[j],
+                                std::to_string(x.size()), std::to_string(y.size()), Full(c.diff),
+                                Full(d.lo), Full(d.hi), Full(w.t), Full(w.df), Full(w.p)});
         }
       }
     }
@@ -1148,11 +1190,8 @@ class Builder {
     t.id = "degenerate_verdict_table";
     t.title = "State determines action: the verdict per chain (degenerate_verdict.csv)";
     t.columns = r.table_columns;
-    for (const auto& row : r.table_rows) {
-      std::vector<Cell> cells;
-      for (const std::string& c : row) cells.push_back(Txt(c));
-      t.rows.push_back(std::move(cells));
-    }
+    t.rows = r.table_rows;
+    t.no_csv = true;  // degenerate_verdict.csv holds it, one value per column
     doc_.AddTable(t);
     doc_.RawCsv("degenerate_verdict", r.verdict_csv);
     for (const auto& f : r.figures) doc_.AddPlot(f.svg, f.stem, f.title);
@@ -1179,12 +1218,8 @@ class Builder {
                "iteration in degenerate_iterations.csv)";
     it.columns = {
         "env", "label", "iteration", "runs", "buffer_action_agreement", "buffer_action_logprob"};
-    PlotSpec agreement;
-    agreement.title = env + ": AWR agreement with buffer actions";
-    agreement.x_label = "iteration";
-    agreement.y_label = "buffer_action_agreement";
-    agreement.y_min = 0.0;
-    agreement.y_max = 1.0;
+    it.csv_columns = it.columns;
+    // (the agreement is plotted once, in the chain's figure of the verdict section)
     std::map<std::string, std::pair<int, double>> last_agreement;  // label → (iteration, mean)
     for (const std::string& label : awr_labels) {
       const Runs g = Filter(awr, [&](const RunRecord& r) { return LabelOf(r) == label; });
@@ -1220,29 +1255,24 @@ class Builder {
       constexpr size_t kPageIterations = 8;
       const size_t stride = (iters.size() + kPageIterations - 1) / kPageIterations;
       for (size_t i = 0; i < iters.size(); ++i) {
-        if (i % stride != 0 && i + 1 != iters.size()) it.csv_only.insert(it.rows.size());
-        it.rows.push_back({Txt(env), Txt(label), Int(iters[i]), Int(std::max(a.n[i], l.n[i])),
-                           Num(a.mean[i]), Num(l.mean[i])});
+        const int n = std::max(a.n[i], l.n[i]);
+        it.csv_rows.push_back({env, label, std::to_string(iters[i]), std::to_string(n),
+                               Full(a.mean[i]), Full(l.mean[i])});
+        if (i % stride == 0 || i + 1 == iters.size()) {
+          it.rows.push_back(
+              {Txt(env), Txt(label), Int(iters[i]), Int(n), Num(a.mean[i]), Num(l.mean[i])});
+        }
         if (!std::isnan(a.mean[i])) last_agreement[label] = {iters[i], a.mean[i]};
-      }
-      if (last_agreement.count(label)) {
-        agreement.series.push_back(
-            {label, std::vector<double>(iters.begin(), iters.end()), a.mean, a.lo, a.hi});
       }
     }
     doc_.AddTable(it);
-    if (!agreement.series.empty()) {
-      agreement.caption = fmt::format(
-          "Mean over runs of the fraction of buffer states where the deterministic action "
-          "matches the buffer action, per AWR label; band: {} bootstrap CI over runs.",
-          Ci(options_.confidence));
-      doc_.AddPlot(LinePlotSvg(agreement), "degenerate_" + env, agreement.title);
-    }
 
     // final returns of every AWR and QWR label and the behaviour policy
     Table ret;
     ret.id = "degenerate_returns";
-    ret.title = env + ": final returns";
+    ret.title = fmt::format(
+        "{}: final returns ({} percentile bootstrap CI of the mean, as the verdict's rule)", env,
+        Ci(options_.confidence));
     ret.columns = {"env",
                    "label",
                    "algo",
@@ -1250,6 +1280,7 @@ class Builder {
                    "n",
                    "mean ± std",
                    "mean " + Ci(options_.confidence) + " CI"};
+    ret.csv_columns = {"env", "label", "algo", "role", "n", "mean", "std", "ci_lo", "ci_hi"};
     std::vector<ChainGroup> groups;
     std::optional<ChainGroup> behaviour;
     for (const std::string& label : Ordered(runs, LabelOf)) {
@@ -1269,9 +1300,10 @@ class Builder {
           rng, options_.confidence);
       ret.rows.push_back({Txt(env), Txt(label), Txt(g.front()->algo), Txt(role),
                           Int(static_cast<int64_t>(grp.scores.size())),
-                          PlusMinus(Mean(grp.scores), StdDev(grp.scores)),
-                          Cell{fmt::format("[{}, {}]", FormatNumber(ci.lo), FormatNumber(ci.hi)),
-                               fmt::format("{:.10g}", ci.point)}});
+                          PlusMinus(Mean(grp.scores), StdDev(grp.scores)), Bracket(ci.lo, ci.hi)});
+      ret.csv_rows.push_back({env, label, g.front()->algo, role, std::to_string(grp.scores.size()),
+                              Full(Mean(grp.scores)), Full(StdDev(grp.scores)), Full(ci.lo),
+                              Full(ci.hi)});
       if (is_behaviour) {
         behaviour = grp;
       } else {
@@ -1418,11 +1450,12 @@ class Builder {
     status.id = "runs_per_status";
     status.title = "Runs per status";
     status.columns = {"status", "runs"};
+    status.csv_columns = status.columns;
     for (const std::string& s : Ordered(all_, [](const RunRecord& r) { return r.status; })) {
-      status.rows.push_back({Txt(s), Int(static_cast<int64_t>(Filter(all_, [&](const RunRecord& r) {
-                                                                return r.status == s;
-                                                              }).size()))});
+      const size_t n = Filter(all_, [&](const RunRecord& r) { return r.status == s; }).size();
+      status.rows.push_back({Txt(s), Int(static_cast<int64_t>(n))});
     }
+    status.csv_rows = status.rows;
     doc_.AddTable(status);
 
     // every run not done, with its message
@@ -1430,11 +1463,13 @@ class Builder {
     bad.id = "runs_not_done";
     bad.title = "Runs that did not finish (not in the statistics)";
     bad.columns = {"run_id", "label", "env", "seed", "status", "message"};
+    bad.csv_columns = bad.columns;
     for (const RunRecord* r : all_) {
       if (r->status == "done") continue;
       bad.rows.push_back({Txt(r->run_id), Txt(LabelOf(*r)), Txt(r->env),
                           Int(static_cast<int64_t>(r->seed)), Txt(r->status), Txt(r->message)});
     }
+    bad.csv_rows = bad.rows;
     doc_.AddTable(bad);
 
     // build and machine facts: each key with its distinct values
@@ -1456,6 +1491,8 @@ class Builder {
       }
       for (const auto& [v, n] : counts) prov.rows.push_back({Txt(k), Txt(v), Int(n)});
     }
+    prov.csv_columns = prov.columns;
+    prov.csv_rows = prov.rows;
     doc_.AddTable(prov);
 
     // resolved settings per label (distinct texts, with the envs they were used on)
@@ -1508,6 +1545,7 @@ class Builder {
   Runs all_;
   Runs done_;
   std::vector<ReferenceRow> reference_;
+  LabelPalette palette_;  // every figure's colours
   bool curves_header_written_ = false;
   bool profiles_header_written_ = false;
 };

@@ -15,7 +15,17 @@
 //   - Aggregates per suite: normalized scores (score - random) / (reference - random); random is
 //     the mean score of the project's own runs labelled `random_label` on that env; reference is
 //     the best 100K value of the paper's Table 1 for MuJoCo and the best label mean in the report
-//     otherwise. Envs without a random score are left out of the aggregates, with a note.
+//     otherwise. Envs without a random score are left out of the aggregates, with a note. The
+//     mean normalized score has a t-interval (Welch–Satterthwaite over tasks); IQM, median and
+//     optimality gap, given only over two or more tasks (over one they are not three
+//     statistics), have stratified percentile bootstrap intervals. Per-env differences of two
+//     labels: Welch's test and its t-interval.
+//   - Figures: one colour per label in every figure (label_order, svg.h's LabelPalette); a
+//     chain of the state-determines-action section has one figure, so its curves are not
+//     repeated among the learning curves; wall-clock curves only when some run of the env lasted
+//     more than a minute; legends and captions are sized so that no text is cut.
+//   - CSVs: every file has an ASCII snake_case header and one value per column (the page shows
+//     "mean ± std" and "[lo, hi]"; the CSV has mean, std, ci_lo, ci_hi).
 //   - State determines action (Theorem 1): toy envs named degenerate_env_prefix*; the envs in
 //     degenerate_control_envs (ChainGrid: states repeat) are the control, where no verdict is
 //     given; elsewhere (ChainContinuous: states never repeat) the memorizing AWR labels (awr
@@ -62,6 +72,11 @@ struct ReportOptions {
   // awr labels with a smooth policy (not bound by Theorem 1); every other awr label is taken to
   // memorize, the policy the theorem is about
   std::vector<std::string> degenerate_smooth_labels = {"AWR-smooth"};
+  // the one label → colour mapping of every figure (svg.h, LabelPalette): the report's labels
+  // take the colours in this order, then those not named here in order of appearance
+  std::vector<std::string> label_order = {
+      "QWR-LSE", "QWR-MAX", "QWR-AVG",   "AWR-trax",       "AWR",       "AWR-Peng", "SAC",
+      "PPO",     "Random",  "Behaviour", "AWR-memorizing", "AWR-smooth"};
 };
 
 // The training-episode score of `run` at `step` (see kTrainingScoreWindow); nullopt when no

@@ -237,7 +237,7 @@ std::optional<Series> ReturnSeries(const Runs& runs, const std::string& env,
   }
   core::Rng rng = core::Rng::Derive(o.bootstrap_seed, "degenerate/figure/" + env + "/" + label);
   const CurveBand b = BootstrapMeanCurve(curves, o.reps, rng, o.confidence);
-  return Series{fmt::format("{} (n={})", label, g.size()), grid, b.mean, b.lo, b.hi};
+  return Series{fmt::format("{} (n={})", label, g.size()), grid, b.mean, b.lo, b.hi, {}};
 }
 
 std::optional<Series> AgreementSeries(const Runs& runs, const std::string& env,
@@ -260,29 +260,36 @@ std::optional<Series> AgreementSeries(const Runs& runs, const std::string& env,
     }
     per_run.push_back(std::move(v));
   }
-  core::Rng rng = core::Rng::Derive(o.bootstrap_seed, "degenerate/figure/" + env + "/agreement");
+  core::Rng rng =
+      core::Rng::Derive(o.bootstrap_seed, "degenerate/figure/" + env + "/" + label + "/agreement");
   const CurveBand b = BootstrapMeanCurve(per_run, o.reps, rng, o.confidence);
-  return Series{label + " agreement", std::vector<double>(iters.begin(), iters.end()), b.mean, b.lo,
-                b.hi};
+  return Series{fmt::format("{} (n={})", label, g.size()),
+                std::vector<double>(iters.begin(), iters.end()),
+                b.mean,
+                b.lo,
+                b.hi,
+                {}};
 }
 
-// two plots side by side in one <svg>
-std::string SideBySide(const std::string& left, const std::string& right, int left_width) {
+// the number in attribute `name`="..." of the first element of `svg` (0 if absent)
+int Attribute(const std::string& svg, const std::string& name) {
+  const size_t p = svg.find(" " + name + "=\"");
+  return p == std::string::npos ? 0 : std::stoi(svg.substr(p + name.size() + 3));
+}
+
+// two plots side by side in one <svg>, the right one after the left one's whole width
+std::string SideBySide(const std::string& left, const std::string& right) {
   auto inner = [](const std::string& svg, int x) {
     // nested <svg> elements keep their own viewport; shift the right one
     return "<svg x=\"" + std::to_string(x) + "\"" + svg.substr(std::string("<svg").size());
   };
-  auto height = [](const std::string& svg) {
-    const size_t p = svg.find("height=\"");
-    return p == std::string::npos ? 0 : std::stoi(svg.substr(p + 8));
-  };
-  const int h = std::max(height(left), height(right));
-  const int w = 2 * left_width;
+  const int h = std::max(Attribute(left, "height"), Attribute(right, "height"));
+  const int w = Attribute(left, "width") + Attribute(right, "width");
   return fmt::format(
              "<svg class=\"plot\" xmlns=\"http://www.w3.org/2000/svg\" width=\"{0}\" "
              "height=\"{1}\" viewBox=\"0 0 {0} {1}\" role=\"img\">\n",
              w, h) +
-         inner(left, 0) + inner(right, left_width) + "</svg>\n";
+         inner(left, 0) + inner(right, Attribute(left, "width")) + "</svg>\n";
 }
 
 }  // namespace
@@ -291,6 +298,17 @@ DegenerateRendering RenderDegenerate(const std::vector<ChainVerdict>& verdicts,
                                      const std::vector<const RunRecord*>& runs,
                                      const DegenerateOptions& o) {
   DegenerateRendering out;
+  // the report's colours; alone, the chains' labels in order of appearance
+  LabelPalette palette = o.palette;
+  if (palette.labels().empty()) {
+    std::vector<std::string> labels;
+    for (const RunRecord* r : runs) {
+      if (std::find(labels.begin(), labels.end(), LabelOf(*r)) == labels.end()) {
+        labels.push_back(LabelOf(*r));
+      }
+    }
+    palette = LabelPalette(std::move(labels));
+  }
   out.paragraphs.push_back(fmt::format(
       "The verdict, by a rule fixed before the runs (reports/degenerate_section.h): with U the "
       "exact return of the uniform behaviour policy and {} percentile bootstrap CIs of the mean "
@@ -324,12 +342,18 @@ DegenerateRendering RenderDegenerate(const std::vector<ChainVerdict>& verdicts,
         num(v.awr.mean), num(v.behaviour.mean), num(v.qwr.mean), v.n_seeds, num(v.uniform_return),
         num(v.awr.lo), num(v.awr.hi), num(v.qwr.lo), num(v.qwr.hi), v.control ? "true" : "false");
 
-    // the figure: agreement per iteration beside the three returns over env steps
+    // the chain's one figure: every AWR label's agreement per iteration beside every label's
+    // return over env steps, each label in the report's colour
     double x_max = 0;
+    std::vector<std::string> labels;  // of the chain, in the palette's order
     for (const RunRecord* r : runs) {
       if (r->env != v.env) continue;
       for (const EvalPoint& e : r->evals) x_max = std::max(x_max, double(e.env_steps));
+      if (std::find(labels.begin(), labels.end(), LabelOf(*r)) == labels.end()) {
+        labels.push_back(LabelOf(*r));
+      }
     }
+    labels = palette.Sorted(labels);
     constexpr int kPanelWidth = 560;
     PlotSpec agreement;
     agreement.title = v.env + ": agreement with buffer actions";
@@ -338,17 +362,26 @@ DegenerateRendering RenderDegenerate(const std::vector<ChainVerdict>& verdicts,
     agreement.y_min = 0.0;
     agreement.y_max = 1.0;
     agreement.width = kPanelWidth;
-    if (auto s = AgreementSeries(runs, v.env, o.awr_label, o)) {
-      agreement.series.push_back(*s);
+    double last_iteration = 0;
+    for (const std::string& label : labels) {
+      if (auto s = AgreementSeries(runs, v.env, label, o)) {
+        s->style = palette.Style(label);
+        last_iteration = std::max(last_iteration, s->x.back());
+        agreement.series.push_back(std::move(*s));
+      }
+    }
+    if (!agreement.series.empty()) {
       agreement.series.push_back({fmt::format("clone line {}", FormatNumber(kCloneAgreement)),
-                                  {s->x.front(), s->x.back()},
+                                  {0.0, last_iteration},
                                   {kCloneAgreement, kCloneAgreement},
                                   {},
-                                  {}});
+                                  {},
+                                  ReferenceStyle(0)});
     }
-    agreement.caption =
-        fmt::format("Buffer states where the mode is the buffer action; mean over runs, {} band.",
-                    fmt::format("{:g} %", o.confidence * 100));
+    agreement.caption = fmt::format(
+        "Buffer states where the mode is the buffer action, per label that records it; mean over "
+        "runs, {} band.",
+        fmt::format("{:g} %", o.confidence * 100));
     PlotSpec returns;
     returns.title = v.env + ": evaluation return";
     returns.x_label = "env steps";
@@ -357,24 +390,31 @@ DegenerateRendering RenderDegenerate(const std::vector<ChainVerdict>& verdicts,
     returns.y_max = 1.0;
     returns.width = kPanelWidth;
     const std::vector<double> grid = LinearGrid(0.0, std::max(1.0, x_max), 41);
-    for (const std::string& label : {o.awr_label, o.behaviour_label, o.qwr_label}) {
-      if (auto s = ReturnSeries(runs, v.env, label, grid, o)) returns.series.push_back(*s);
+    for (const std::string& label : labels) {
+      if (auto s = ReturnSeries(runs, v.env, label, grid, o)) {
+        s->style = palette.Style(label);
+        returns.series.push_back(std::move(*s));
+      }
     }
     const double u = v.uniform_return;
     if (!std::isnan(u)) {
-      returns.series.push_back({fmt::format("U = {}", F(u)), {0.0, grid.back()}, {u, u}, {}, {}});
-      const double line = u + kImproveFraction * (1 - u);
-      returns.series.push_back({fmt::format("U + {} (1 − U)", FormatNumber(kImproveFraction)),
-                                {0.0, grid.back()},
-                                {line, line},
-                                {},
-                                {}});
+      const auto line = [&](std::string name, double y, int k) {
+        returns.series.push_back(
+            {std::move(name), {0.0, grid.back()}, {y, y}, {}, {}, ReferenceStyle(k)});
+      };
+      line(fmt::format("U = {} (uniform policy)", F(u)), u, 0);
+      if (!v.control) {
+        line(fmt::format("U + {} (1 − U): stays at or below", FormatNumber(kFlatFraction)),
+             u + kFlatFraction * (1 - u), 1);
+      }
+      line(fmt::format("U + {} (1 − U): improves", FormatNumber(kImproveFraction)),
+           u + kImproveFraction * (1 - u), 2);
     }
     returns.caption =
         fmt::format("Mean over seeds, {} bands; U: uniform policy. Verdict: {}.",
                     fmt::format("{:g} %", o.confidence * 100), VerdictName(v.verdict));
     out.figures.push_back({"degenerate_verdict_" + v.env, v.env + ": agreement and returns",
-                           SideBySide(LinePlotSvg(agreement), LinePlotSvg(returns), kPanelWidth)});
+                           SideBySide(LinePlotSvg(agreement), LinePlotSvg(returns))});
   }
 
   // Theorem 2: the actor update reaches π* on the enumerated chain
@@ -391,8 +431,8 @@ DegenerateRendering RenderDegenerate(const std::vector<ChainVerdict>& verdicts,
     steps.push_back(static_cast<double>(t));
     log_kl.push_back(std::log10(std::max(r.kl[t], 1e-12)));
   }
-  kl.series.push_back({"mean over the 20 states", steps, log_kl, {}, {}});
-  kl.series.push_back({"0.01 nats", {0.0, steps.back()}, {-2.0, -2.0}, {}, {}});
+  kl.series.push_back({"mean over the 20 states", steps, log_kl, {}, {}, {}});
+  kl.series.push_back({"0.01 nats", {0.0, steps.back()}, {-2.0, -2.0}, {}, {}, ReferenceStyle(0)});
   kl.caption = fmt::format(
       "The production QWR actor update (qwr::ActorCoefficients, then Actor::Step; Adam {}, "
       "actions enumerated) on a table of logits over the chain's 20 grid states, with μ(right) = "

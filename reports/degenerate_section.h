@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "reports/report_data.h"
+#include "reports/svg.h"
 
 namespace qwr::reports {
 
@@ -47,6 +48,8 @@ struct DegenerateOptions {
   int reps = 2000;  // bootstrap replicates
   double confidence = 0.95;
   uint64_t bootstrap_seed = 0;
+  // the report's label colours (empty: the chain's labels in order of appearance)
+  LabelPalette palette;
 };
 
 // the final returns of one label on one env
@@ -82,8 +85,9 @@ struct DegenerateRendering {
   std::vector<std::string> paragraphs;     // the rule, then one verdict line per chain
   std::vector<std::string> table_columns;  // the verdict table shown on the page
   std::vector<std::vector<std::string>> table_rows;
-  std::string verdict_csv;                // degenerate_verdict.csv
-  std::vector<DegenerateFigure> figures;  // per chain: agreement and returns
+  std::string verdict_csv;  // degenerate_verdict.csv
+  // per chain, its one figure: every AWR label's agreement beside every label's return curve
+  std::vector<DegenerateFigure> figures;
   std::vector<std::string> theorem2_paragraphs;
   std::vector<DegenerateFigure> theorem2_figures;
   std::string theorem2_csv;  // theorem2_kl.csv

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <utility>
 
 namespace qwr::reports {
 namespace {
@@ -13,21 +14,35 @@ namespace {
 // Okabe–Ito colours (distinguishable with colour-vision deficiencies)
 constexpr const char* kColors[] = {"#0072B2", "#D55E00", "#009E73", "#CC79A7",
                                    "#E69F00", "#56B4E9", "#000000", "#F0E442"};
-constexpr int kLegendWidth = 170;
+// the dash pattern of the k-th round of the colours
+constexpr const char* kDashes[] = {"", "7 3", "2 2", "7 2 2 2"};
+constexpr const char* kReferenceDashes[] = {"5 4", "1 3", "9 3 1 3"};
+constexpr int kMinLegendWidth = 170;
+constexpr int kMinPlotWidth = 360;
 constexpr int kMarginLeft = 64;
 constexpr int kMarginRight = 12;
 constexpr int kMarginTop = 30;
 constexpr int kMarginBottom = 44;
+constexpr int kLegendRow = 16;
 constexpr int kCaptionLineHeight = 14;
-constexpr size_t kCaptionChars = 110;
+constexpr double kFontSize = 11;
+constexpr double kTitleFontSize = 13;
 
-// words of `text` in lines of at most `width` characters
-std::vector<std::string> Wrap(std::string_view text, size_t width) {
+// advance widths of DejaVu Sans (Book) for ASCII 32..126, in 1/1000 em (from its hmtx table)
+constexpr int kAsciiWidths[95] = {
+    318, 401, 460, 838, 636, 950, 780, 275, 390, 390, 500, 838, 318, 361,  318, 337, 636, 636, 636,
+    636, 636, 636, 636, 636, 636, 636, 337, 337, 838, 838, 838, 531, 1000, 684, 686, 698, 770, 632,
+    575, 775, 752, 295, 295, 656, 557, 863, 748, 787, 603, 787, 695, 635,  611, 732, 684, 989, 685,
+    611, 685, 390, 337, 390, 838, 500, 500, 613, 635, 550, 635, 615, 352,  635, 634, 278, 278, 579,
+    278, 974, 634, 612, 635, 635, 411, 521, 392, 634, 592, 818, 592, 592,  525, 636, 337, 636, 838};
+
+// words of `text` in lines of at most `width` px (a longer word is a line of its own)
+std::vector<std::string> Wrap(std::string_view text, double width) {
   std::vector<std::string> lines;
   std::istringstream ss{std::string(text)};
   std::string word, line;
   while (ss >> word) {
-    if (!line.empty() && line.size() + 1 + word.size() > width) {
+    if (!line.empty() && TextWidth(line + ' ' + word, kFontSize) > width) {
       lines.push_back(line);
       line.clear();
     }
@@ -169,12 +184,81 @@ std::vector<double> NiceTicks(double lo, double hi, int target) {
   return ticks;
 }
 
+LabelPalette::LabelPalette(std::vector<std::string> labels) : labels_(std::move(labels)) {}
+
+LabelPalette LabelPalette::InOrder(const std::vector<std::string>& labels,
+                                   const std::vector<std::string>& preferred) {
+  std::vector<std::string> ordered;
+  for (const std::string& p : preferred) {
+    if (std::find(labels.begin(), labels.end(), p) != labels.end()) ordered.push_back(p);
+  }
+  for (const std::string& l : labels) {
+    if (std::find(ordered.begin(), ordered.end(), l) == ordered.end()) ordered.push_back(l);
+  }
+  return LabelPalette(std::move(ordered));
+}
+
+bool LabelPalette::Has(std::string_view label) const {
+  return std::find(labels_.begin(), labels_.end(), label) != labels_.end();
+}
+
+std::vector<std::string> LabelPalette::Sorted(const std::vector<std::string>& labels) const {
+  return InOrder(labels, labels_).labels();
+}
+
+SeriesStyle LabelPalette::Style(std::string_view label) const {
+  const auto it = std::find(labels_.begin(), labels_.end(), label);
+  if (it == labels_.end()) return {kUnknownLabelColor, ""};
+  const size_t k = static_cast<size_t>(it - labels_.begin());
+  return {kColors[k % std::size(kColors)], kDashes[(k / std::size(kColors)) % std::size(kDashes)]};
+}
+
+SeriesStyle ReferenceStyle(int k) {
+  const size_t i = static_cast<size_t>(std::max(k, 0)) % std::size(kReferenceDashes);
+  return {"#777777", kReferenceDashes[i]};
+}
+
+double TextWidth(std::string_view text, double font_size, bool bold) {
+  double em = 0.0;
+  for (size_t i = 0; i < text.size();) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    if (c >= 32 && c < 127) {
+      em += kAsciiWidths[c - 32] / 1000.0;
+      ++i;
+      continue;
+    }
+    // any other character (a multi-byte sequence, or one byte that EscapeXml replaces): 1 em
+    em += 1.0;
+    i += std::max<size_t>(Utf8Length(text, i), 1);
+  }
+  return em * font_size * (bold ? 1.1 : 1.0);
+}
+
 std::string LinePlotSvg(const PlotSpec& spec) {
-  const std::vector<std::string> caption = Wrap(spec.caption, kCaptionChars);
+  // the legend column fits its longest entry, the plot its title: nothing is cut
+  double longest = 0.0;
+  for (const Series& s : spec.series) longest = std::max(longest, TextWidth(s.name, kFontSize));
+  const int legend_width = std::max(kMinLegendWidth, 8 + 24 + static_cast<int>(longest) + 10);
+  const int title_width =
+      kMarginLeft + static_cast<int>(TextWidth(spec.title, kTitleFontSize, true)) + kMarginRight;
+  const int width = std::max(
+      {spec.width, legend_width + kMarginLeft + kMarginRight + kMinPlotWidth, title_width});
+  const int legend_height = kMarginTop + 10 + kLegendRow * static_cast<int>(spec.series.size());
+  const int plot_height = std::max(spec.height, legend_height + kMarginBottom);
+  const std::vector<std::string> caption = Wrap(spec.caption, width - 16.0);
   const int caption_height = static_cast<int>(caption.size()) * kCaptionLineHeight + 6;
-  const int height = spec.height + caption_height;
-  const double plot_w = spec.width - kLegendWidth - kMarginLeft - kMarginRight;
-  const double plot_h = spec.height - kMarginTop - kMarginBottom;
+  const int height = plot_height + caption_height;
+  const double plot_w = width - legend_width - kMarginLeft - kMarginRight;
+  const double plot_h = plot_height - kMarginTop - kMarginBottom;
+  // a series without a style of its own takes the colour of its position
+  const auto style = [&](size_t k) -> SeriesStyle {
+    const Series& s = spec.series[k];
+    if (!s.style.color.empty()) return s.style;
+    return {kColors[k % std::size(kColors)], ""};
+  };
+  const auto dash = [](const SeriesStyle& st) {
+    return st.dash.empty() ? std::string() : " stroke-dasharray=\"" + st.dash + "\"";
+  };
 
   // data ranges over lines and bands
   double x_lo = std::numeric_limits<double>::infinity(), x_hi = -x_lo;
@@ -214,9 +298,10 @@ std::string LinePlotSvg(const PlotSpec& spec) {
       "<svg class=\"plot\" xmlns=\"http://www.w3.org/2000/svg\" width=\"{0}\" height=\"{1}\" "
       "viewBox=\"0 0 {0} {1}\" font-family=\"sans-serif\" font-size=\"11\" role=\"img\">\n"
       "<title>{2}</title>\n<rect width=\"{0}\" height=\"{1}\" fill=\"#ffffff\"/>\n",
-      spec.width, height, EscapeXml(spec.title));
-  out += fmt::format("<text x=\"{}\" y=\"18\" font-size=\"13\" font-weight=\"bold\">{}</text>\n",
-                     kMarginLeft, EscapeXml(spec.title));
+      width, height, EscapeXml(spec.title));
+  out += fmt::format(
+      "<text class=\"title\" x=\"{}\" y=\"18\" font-size=\"13\" font-weight=\"bold\">{}</text>\n",
+      kMarginLeft, EscapeXml(spec.title));
 
   // axes, grid and ticks
   out += fmt::format(
@@ -237,10 +322,12 @@ std::string LinePlotSvg(const PlotSpec& spec) {
         "<text x=\"{3}\" y=\"{4:.1f}\" text-anchor=\"end\">{5}</text>\n",
         kMarginLeft, y, kMarginLeft + plot_w, kMarginLeft - 4, y + 4, EscapeXml(FormatNumber(t)));
   }
-  out += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\" text-anchor=\"middle\">{}</text>\n",
-                     kMarginLeft + plot_w / 2, kMarginTop + plot_h + 32, EscapeXml(spec.x_label));
   out += fmt::format(
-      "<text transform=\"translate(14,{:.1f}) rotate(-90)\" text-anchor=\"middle\">{}</text>\n",
+      "<text class=\"x-label\" x=\"{:.1f}\" y=\"{:.1f}\" text-anchor=\"middle\">{}</text>\n",
+      kMarginLeft + plot_w / 2, kMarginTop + plot_h + 32, EscapeXml(spec.x_label));
+  out += fmt::format(
+      "<text class=\"y-label\" transform=\"translate(14,{:.1f}) rotate(-90)\" "
+      "text-anchor=\"middle\">{}</text>\n",
       kMarginTop + plot_h / 2, EscapeXml(spec.y_label));
   if (!has_data) {
     out += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\" text-anchor=\"middle\">no data</text>\n",
@@ -251,7 +338,7 @@ std::string LinePlotSvg(const PlotSpec& spec) {
   for (size_t k = 0; k < spec.series.size(); ++k) {
     const Series& s = spec.series[k];
     if (s.lo.empty() || s.hi.empty()) continue;
-    const char* color = kColors[k % std::size(kColors)];
+    const SeriesStyle st = style(k);
     for (auto [a, b] : FiniteSegments(s.x.size(), {&s.x, &s.lo, &s.hi})) {
       std::string points;
       for (size_t i = a; i < b; ++i)
@@ -259,38 +346,38 @@ std::string LinePlotSvg(const PlotSpec& spec) {
       for (size_t i = b; i-- > a;) points += fmt::format("{:.1f},{:.1f} ", px(s.x[i]), py(s.lo[i]));
       out +=
           fmt::format("<polygon points=\"{}\" fill=\"{}\" fill-opacity=\"0.2\" stroke=\"none\"/>\n",
-                      points, color);
+                      points, st.color);
     }
   }
   for (size_t k = 0; k < spec.series.size(); ++k) {
     const Series& s = spec.series[k];
-    const char* color = kColors[k % std::size(kColors)];
+    const SeriesStyle st = style(k);
     for (auto [a, b] : FiniteSegments(s.x.size(), {&s.x, &s.y})) {
       std::string points;
       for (size_t i = a; i < b; ++i)
         points += fmt::format("{:.1f},{:.1f} ", px(s.x[i]), py(s.y[i]));
       if (b - a == 1) {
         out += fmt::format("<circle cx=\"{:.1f}\" cy=\"{:.1f}\" r=\"2.5\" fill=\"{}\"/>\n",
-                           px(s.x[a]), py(s.y[a]), color);
+                           px(s.x[a]), py(s.y[a]), st.color);
       } else {
         out += fmt::format(
-            "<polyline points=\"{}\" fill=\"none\" stroke=\"{}\" stroke-width=\"1.8\"/>\n", points,
-            color);
+            "<polyline points=\"{}\" fill=\"none\" stroke=\"{}\" stroke-width=\"1.8\"{}/>\n",
+            points, st.color, dash(st));
       }
     }
     // legend entry
-    const double ly = kMarginTop + 10 + 16.0 * static_cast<double>(k);
-    const double lx = spec.width - kLegendWidth + 8;
+    const double ly = kMarginTop + 10 + static_cast<double>(kLegendRow * k);
+    const double lx = width - legend_width + 8;
     out += fmt::format(
         "<line x1=\"{0:.1f}\" y1=\"{1:.1f}\" x2=\"{2:.1f}\" y2=\"{1:.1f}\" stroke=\"{3}\" "
-        "stroke-width=\"3\"/><text x=\"{4:.1f}\" y=\"{5:.1f}\">{6}</text>\n",
-        lx, ly, lx + 18, color, lx + 24, ly + 4, EscapeXml(s.name));
+        "stroke-width=\"3\"{7}/><text class=\"legend\" x=\"{4:.1f}\" y=\"{5:.1f}\">{6}</text>\n",
+        lx, ly, lx + 18, st.color, lx + 24, ly + 4, EscapeXml(s.name), dash(st));
   }
 
   // caption
   for (size_t i = 0; i < caption.size(); ++i) {
-    out += fmt::format("<text x=\"8\" y=\"{}\" fill=\"#333\">{}</text>\n",
-                       spec.height + kCaptionLineHeight * static_cast<int>(i) + 4,
+    out += fmt::format("<text class=\"caption\" x=\"8\" y=\"{}\" fill=\"#333\">{}</text>\n",
+                       plot_height + kCaptionLineHeight * static_cast<int>(i) + 4,
                        EscapeXml(caption[i]));
   }
   out += "</svg>\n";

@@ -14,6 +14,7 @@
 
 #include "reports/reference.h"
 #include "reports/svg.h"
+#include "reports/verdict.h"
 #include "tests/reports/test_util.h"
 
 namespace qwr::reports {
@@ -226,24 +227,34 @@ TEST_CASE("The aggregates, probability of improvement and Welch tests match gold
            {"QWR-MAX", 0.885485224844377, 0.897578840833509, 0.897578840833509, 0.115201949251696},
            {"AWR", 0.0424657500571, 0.0451667327432479, 0.0451667327432479, 0.954833267256752}}) {
     INFO(e.label);
-    const auto row = FindRow(agg, {{"suite", "mujoco"}, {"label", e.label}});
-    CHECK(D(row, "IQM") == Approx(e.iqm));
-    CHECK(D(row, "Median") == Approx(e.median));
-    CHECK(D(row, "Mean") == Approx(e.mean));
-    CHECK(D(row, "Optimality gap") == Approx(e.gap));
-    CHECK(D(row, "IQM lo") <= e.iqm);
-    CHECK(D(row, "IQM hi") >= e.iqm);
-    CHECK(row.at("tasks") == "2");
+    // one row per statistic (aggregates.csv is in long form)
+    const auto row = [&](const std::string& statistic) {
+      return FindRow(agg, {{"suite", "mujoco"}, {"label", e.label}, {"statistic", statistic}});
+    };
+    CHECK(D(row("iqm"), "value") == Approx(e.iqm));
+    CHECK(D(row("median"), "value") == Approx(e.median));
+    CHECK(D(row("mean"), "value") == Approx(e.mean));
+    CHECK(D(row("optimality_gap"), "value") == Approx(e.gap));
+    CHECK(D(row("iqm"), "ci_lo") <= e.iqm);
+    CHECK(D(row("iqm"), "ci_hi") >= e.iqm);
+    CHECK(D(row("mean"), "ci_lo") <= e.mean);
+    CHECK(D(row("mean"), "ci_hi") >= e.mean);
+    CHECK(row("mean").at("tasks") == "2");
+    CHECK(row("mean").at("envs") == "Hopper;Walker2d");
   }
   const auto poi = ReadCsv(dir / "probability_of_improvement.csv");
-  CHECK(D(FindRow(poi, {{"X", "QWR-LSE"}, {"Y", "QWR-MAX"}}), "P(X > Y)") == Approx(0.5));
-  CHECK(D(FindRow(poi, {{"X", "AWR"}, {"Y", "QWR-LSE"}}), "P(X > Y)") == 0.0);
+  CHECK(D(FindRow(poi, {{"x", "QWR-LSE"}, {"y", "QWR-MAX"}}), "p_improve") == Approx(0.5));
+  CHECK(D(FindRow(poi, {{"x", "AWR"}, {"y", "QWR-LSE"}}), "p_improve") == 0.0);
   const auto welch = ReadCsv(dir / "welch.csv");
-  const auto w = FindRow(welch, {{"env", "Hopper"}, {"X", "QWR-LSE"}, {"Y", "QWR-MAX"}});
+  const auto w = FindRow(welch, {{"env", "Hopper"}, {"x", "QWR-LSE"}, {"y", "QWR-MAX"}});
   CHECK(D(w, "t") == Approx(0.597936618796748));
   CHECK(D(w, "df") == Approx(3.78245124347172));
   CHECK(D(w, "p") == Approx(0.583832086133502).epsilon(1e-6));
-  CHECK(D(w, "mean X − mean Y") == Approx(1673.33333333333 - 1583.33333333333));
+  CHECK(D(w, "diff") == Approx(1673.33333333333 - 1583.33333333333));
+  // Welch's t-interval of the difference: diff ± t_{0.975, df} diff / t
+  const double se = (1673.33333333333 - 1583.33333333333) / 0.597936618796748;
+  CHECK(D(w, "ci_hi") - D(w, "diff") == Approx(StudentTQuantile(0.975, 3.78245124347172) * se));
+  CHECK(D(w, "diff") - D(w, "ci_lo") == Approx(D(w, "ci_hi") - D(w, "diff")));
   const auto norm = ReadCsv(dir / "normalization.csv");
   CHECK(D(FindRow(norm, {{"env", "Hopper"}}), "reference") == 1758.0);
   CHECK(D(FindRow(norm, {{"env", "Hopper"}}), "random") == 25.0);
@@ -425,14 +436,24 @@ TEST_CASE("The HTML report renders in headless Chromium with every plot and no c
   const std::string chromium = "/usr/bin/chromium";
   REQUIRE(fs::exists(chromium));  // installed by scripts/setup.sh
   const fs::path dir = TempDir("chromium");
-  BuildReport(GoldenData(), FastOptions(), (dir / "report").string());
-  size_t plots = 0;
-  for (const auto& entry : fs::directory_iterator(dir / "report")) {
-    plots += entry.path().extension() == ".svg" ? 1 : 0;
+  // a label of 30 characters, whose legend entries must not be cut
+  const std::string long_label = "QWR-MAX with a long label name";
+  REQUIRE(long_label.size() == 30);
+  ReportData data = GoldenData();
+  for (RunRecord& r : data.runs) {
+    if (r.label == "QWR-MAX") r.label = long_label;
   }
-  // 2 envs × 2 axes + the chain × 2 axes + 1 profile + 1 agreement plot + the chain's verdict
-  // figure + the Theorem 2 KL
-  CHECK(plots == 10);
+  BuildReport(data, FastOptions(), (dir / "report").string());
+  size_t plots = 0;
+  std::string svgs_inline;
+  for (const auto& entry : fs::directory_iterator(dir / "report")) {
+    if (entry.path().extension() != ".svg") continue;
+    ++plots;
+    svgs_inline += "<div>" + ReadAll(entry.path()) + "</div>\n";
+  }
+  // 2 envs × 2 axes + 1 profile + the chain's one figure (its curves are not repeated) + the
+  // Theorem 2 KL
+  CHECK(plots == 7);
   const std::string url = "file://" + fs::absolute(dir / "report" / "index.html").string();
   const std::string flags =
       " --headless --no-sandbox --disable-gpu --disable-background-networking"
@@ -464,6 +485,42 @@ TEST_CASE("The HTML report renders in headless Chromium with every plot and no c
   const std::string first = dom.substr(summary, dom.find("<h2", summary + 1) - summary);
   CHECK(first.find("State determines action (Theorem 1): the verdict is ") != std::string::npos);
   CHECK(first.find("Hopper: ") != std::string::npos);
+  CHECK(dom.find(">" + long_label + " (n=3)</text>") != std::string::npos);
+
+  // no text of any plot is cut: measured by Chromium's layout, every <text> lies inside its
+  // <svg> viewport (a test page with a script; the report itself has none)
+  const fs::path page = dir / "measure.html";
+  {
+    std::ofstream out(page);
+    out << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"></head><body>\n"
+        << svgs_inline
+        << "<script>\n"
+           "const cut = [];\n"
+           "const texts = document.querySelectorAll('svg text');\n"
+           "for (const t of texts) {\n"
+           "  const r = t.getBoundingClientRect(), v = t.ownerSVGElement.getBoundingClientRect();\n"
+           "  if (r.width === 0) continue;\n"
+           "  if (r.left < v.left - 0.5 || r.right > v.right + 0.5 || r.top < v.top - 0.5 ||\n"
+           "      r.bottom > v.bottom + 0.5) cut.push(t.textContent);\n"
+           "}\n"
+           "const pre = document.createElement('pre');\n"
+           "pre.id = 'measured';\n"
+           "pre.textContent = 'texts=' + texts.length + ' cut=' + cut.length + ' [' + "
+           "cut.join(' | ') + ']';\n"
+           "document.body.appendChild(pre);\n"
+           "</script>\n</body></html>\n";
+  }
+  const int measure_rc =
+      Shell(chromium + flags + " --dump-dom file://" + page.string() + " > " +
+            (dir / "measure.out").string() + " 2> " + (dir / "measure.err").string());
+  CHECK(measure_rc == 0);
+  const std::string measured = ReadAll(dir / "measure.out");
+  const size_t at = measured.find("<pre id=\"measured\">");
+  REQUIRE(at != std::string::npos);
+  const std::string result = measured.substr(at, measured.find("</pre>", at) - at);
+  INFO(result);
+  CHECK(result.find(" cut=0 ") != std::string::npos);
+  CHECK(std::stoi(result.substr(result.find("texts=") + 6)) > 100);
   for (const std::string log : {"shot.err", "dom.err"}) {
     const std::string err = ReadAll(dir / log);
     INFO(err);

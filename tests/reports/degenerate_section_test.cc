@@ -183,7 +183,7 @@ TEST_CASE("A plot's y range covers a band where the mean is missing") {
   PlotSpec spec;
   spec.title = "band";
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  spec.series.push_back({"s", {0, 1, 2}, {1, nan, 1}, {0, 0, 0}, {1, 1000, 1}});
+  spec.series.push_back({"s", {0, 1, 2}, {1, nan, 1}, {0, 0, 0}, {1, 1000, 1}, {}});
   const std::string svg = LinePlotSvg(spec);
   CHECK(svg.find(">1000<") != std::string::npos);
 }

@@ -19,8 +19,8 @@ inline std::string ReadAll(const std::filesystem::path& p) {
   return ss.str();
 }
 
-// a CSV file as rows of column → value (quoted fields supported)
-inline std::vector<std::map<std::string, std::string>> ReadCsv(const std::filesystem::path& p) {
+// a CSV file as rows of fields, the header first (quoted fields supported)
+inline std::vector<std::vector<std::string>> ReadCsvRows(const std::filesystem::path& p) {
   const std::string text = ReadAll(p);
   std::vector<std::vector<std::string>> rows(1);
   std::string field;
@@ -50,6 +50,12 @@ inline std::vector<std::map<std::string, std::string>> ReadCsv(const std::filesy
     }
   }
   if (rows.back().empty()) rows.pop_back();
+  return rows;
+}
+
+// a CSV file as rows of column → value
+inline std::vector<std::map<std::string, std::string>> ReadCsv(const std::filesystem::path& p) {
+  const std::vector<std::vector<std::string>> rows = ReadCsvRows(p);
   std::vector<std::map<std::string, std::string>> out;
   for (size_t r = 1; r < rows.size(); ++r) {
     std::map<std::string, std::string> m;

@@ -307,7 +307,15 @@ TEST_CASE("Every CSV of the report has an ASCII snake_case header and one value 
   }
   // every table of the page and the raw ones (runs, settings, curves, verdicts, Theorem 2)
   CHECK(files >= 20);
-  CHECK(fs::exists(dir / "minatar_vs_atari.csv"));
+  // MinAtar beside the paper's Atari value, under a heading that says the games differ, without
+  // a verdict
+  const auto minatar = ReadCsv(dir / "minatar_vs_atari.csv");
+  REQUIRE(minatar.size() == 1);
+  CHECK(D(minatar[0], "atari_value") == 8.0);
+  CHECK(minatar[0].count("verdict") == 0);
+  CHECK(ReadAll(dir / "report.md")
+            .find("MinAtar beside the paper's Atari values: the games "
+                  "differ, no verdicts") != std::string::npos);
   CHECK(fs::exists(dir / "degenerate_returns.csv"));
   CHECK_FALSE(fs::exists(dir / "degenerate_verdict_table.csv"));  // degenerate_verdict.csv
   const auto runtime = ReadCsv(dir / "runtime.csv");

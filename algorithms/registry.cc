@@ -39,7 +39,14 @@ Entry MakeEntry(std::string name, std::string doc, const core::ParamSpec<S>& spe
   auto parse = [&spec](const core::Overrides& overrides) {
     S s{};
     for (const auto& [k, v] : overrides) {
-      if (!LoopSpec().Has(k)) spec.Set(s, k, v);
+      if (LoopSpec().Has(k)) continue;
+      // an unknown key is told among every key `--set` takes: the agent's and the loop's
+      if (!spec.Has(k)) {
+        std::vector<std::string> valid = spec.Names();
+        for (const std::string& name : LoopSpec().Names()) valid.push_back(name);
+        core::ThrowUnknown("parameter of " + spec.owner(), k, valid);
+      }
+      spec.Set(s, k, v);
     }
     return s;
   };

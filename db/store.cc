@@ -609,6 +609,23 @@ std::optional<RunRecord> Store::GetRun(const std::string& run_id) {
   return ReadRun(s);
 }
 
+std::string Store::FindRunId(const std::string& text) {
+  if (text.empty()) throw core::UsageError("a run id (or a unique prefix of one) is needed");
+  if (GetRun(text)) return text;
+  Stmt s =
+      Prepare("SELECT run_id FROM runs WHERE substr(run_id, 1, length(?1)) = ?1 ORDER BY run_id");
+  s.Bind(1, text);
+  std::vector<std::string> matches;
+  while (s.Step()) matches.push_back(s.Text(0));
+  if (matches.size() == 1) return matches[0];
+  if (matches.empty()) {
+    throw core::UsageError(
+        fmt::format("no run '{}' in {} (qwr db --db {} ls lists them)", text, path_, path_));
+  }
+  throw core::UsageError(fmt::format("'{}' is the prefix of {} runs in {}: {}; give more of the id",
+                                     text, matches.size(), path_, fmt::join(matches, ", ")));
+}
+
 std::vector<RunRecord> Store::ListRuns(const RunFilter& filter) {
   Stmt s = Prepare(fmt::format(
       "SELECT {} FROM runs WHERE (?1 IS NULL OR {}) AND (?2 IS NULL OR status = ?2) "
@@ -1184,6 +1201,34 @@ void Store::ExportCsv(const std::string& dir) {
     core::WriteFileAtomic((std::filesystem::path(dir) / (std::string(t.name) + ".csv")).string(),
                           csv);
   }
+}
+
+std::string Store::LongCsv() {
+  // k orders the metrics of one env step: the evaluation, the statistics, the episode
+  Stmt s = Prepare(
+      "SELECT r.run_id, r.label, r.env, r.seed, m.env_steps, m.metric, m.value FROM runs r JOIN ("
+      "SELECT run_id, env_steps, 'eval_return' AS metric, mean_return AS value, 0 AS k FROM evals "
+      "UNION ALL SELECT run_id, env_steps, 'eval_return_std', std_return, 1 FROM evals "
+      "UNION ALL SELECT run_id, env_steps, key, value, 2 FROM iteration_stats "
+      "UNION ALL SELECT run_id, env_steps, 'episode_return', return, 3 FROM episodes "
+      "UNION ALL SELECT run_id, env_steps, 'episode_length', length, 4 FROM episodes"
+      ") m ON m.run_id = r.run_id "
+      "ORDER BY r.label, r.env, r.seed, r.run_id, m.env_steps, m.k, m.metric");
+  std::string csv =
+      core::CsvLine({"run_id", "label", "env", "seed", "env_steps", "metric", "value"});
+  while (s.Step()) {
+    // reals in their shortest form that reads back to the same double
+    std::string value;
+    if (s.IsReal(6)) {
+      value = fmt::format("{}", s.Real(6));
+    } else if (!s.IsNull(6)) {
+      value = std::to_string(s.Int(6));
+    }
+    csv += core::CsvField(s.Text(0)) + ',' + core::CsvField(s.Text(1)) + ',' +
+           core::CsvField(s.Text(2)) + ',' + std::to_string(static_cast<uint64_t>(s.Int(3))) + ',' +
+           std::to_string(s.Int(4)) + ',' + core::CsvField(s.Text(5)) + ',' + value + '\n';
+  }
+  return csv;
 }
 
 std::string Store::IntegrityCheck() {

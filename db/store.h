@@ -270,6 +270,10 @@ class Store {
   // The run with this id, if any.
   std::optional<RunRecord> GetRun(const std::string& run_id);
 
+  // The id of the run `text` names: a whole run id, or a prefix of exactly one. UsageError naming
+  // the database when no run matches, or the matching runs when several do.
+  std::string FindRunId(const std::string& text);
+
   // Runs matching the filter, ordered by run id.
   std::vector<RunRecord> ListRuns(const RunFilter& filter = {});
 
@@ -344,6 +348,15 @@ class Store {
   // would run as a formula (it starts with = + - @, tab or CR and is not a number) is written
   // with a leading apostrophe. Creates `dir` if needed.
   void ExportCsv(const std::string& dir);
+
+  // Every stored number of every run as one tidy CSV (the long format pandas and
+  // openrlbenchmark-style tools read): a header, then one row per run, env steps and metric,
+  // ordered by label, env, seed, run id, env steps and metric. The columns: run_id, label, env,
+  // seed, env_steps, metric, value. The metrics: eval_return and eval_return_std (the
+  // evaluation after an iteration), every iteration statistic under its key, and
+  // episode_return and episode_length of each training episode at the env steps it ended. A
+  // NaN value is an empty field.
+  std::string LongCsv();
 
   // The text of PRAGMA integrity_check ("ok" for a healthy file).
   std::string IntegrityCheck();

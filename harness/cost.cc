@@ -23,7 +23,7 @@ double DefaultSecondsPerIteration(const std::string& algo, const std::string& pr
   return kDefaultSecondsPerIteration;
 }
 
-int64_t IterationsFor(const std::string& settings, int64_t budget) {
+int64_t StepsPerIteration(const std::string& settings) {
   int64_t per = 1000;
   size_t pos = 0;
   const std::string key = "steps_per_iteration=";
@@ -34,6 +34,11 @@ int64_t IterationsFor(const std::string& settings, int64_t budget) {
     }
     pos = end + 1;
   }
+  return per;
+}
+
+int64_t IterationsFor(const std::string& settings, int64_t budget) {
+  const int64_t per = StepsPerIteration(settings);
   return (budget + per - 1) / per;
 }
 

@@ -24,8 +24,11 @@ struct CostEstimate {
 inline constexpr double kDefaultSecondsPerIteration = 60;
 double DefaultSecondsPerIteration(const std::string& algo, const std::string& preset);
 
-// The iterations a run of these resolved settings takes for `budget` env steps
-// (steps_per_iteration from the settings text, 1000 when it has none).
+// The env steps an iteration of these resolved settings collects: steps_per_iteration from the
+// settings text, 1000 when it has none.
+int64_t StepsPerIteration(const std::string& settings);
+
+// The iterations a run of these resolved settings takes for `budget` env steps.
 int64_t IterationsFor(const std::string& settings, int64_t budget);
 
 class CostModel {

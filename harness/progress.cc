@@ -32,8 +32,11 @@ void Progress::Update(double done, double total, const std::string& unit,
   const double elapsed = std::chrono::duration<double>(now - start_).count();
   const double rate = elapsed > 0 ? (done - start_done_) / elapsed : 0;
   const double eta = rate > 0 ? (total - done) / rate : NAN;
-  const std::string line = fmt::format("{} | {:.0f}/{:.0f} {} | {:.1f} {}/s | ETA {}", status, done,
-                                       total, unit, rate, unit, FormatDuration(eta));
+  Line(fmt::format("{} | {:.0f}/{:.0f} {} | {:.1f} {}/s | ETA {}", status, done, total, unit, rate,
+                   unit, FormatDuration(eta)));
+}
+
+void Progress::Line(const std::string& line) {
   if (tty_) {
     std::fprintf(out_, "\r\033[K%s", line.c_str());
     line_open_ = true;
@@ -41,6 +44,20 @@ void Progress::Update(double done, double total, const std::string& unit,
     std::fprintf(out_, "%s\n", line.c_str());
   }
   std::fflush(out_);
+}
+
+std::string FormatIterationLine(const IterationLine& l) {
+  // a number or "-"
+  auto number = [](double v, const char* format) {
+    return std::isfinite(v) ? fmt::format(fmt::runtime(format), v) : std::string("-");
+  };
+  return fmt::format(
+      "{} | iter {}/{} | {}/{} steps | {} elapsed, ETA {} | eval {} | train return {} | critic "
+      "loss {} | {:.0f} steps/s",
+      l.name, l.iteration, l.iterations, l.env_steps, l.budget_steps,
+      FormatDuration(l.elapsed_seconds), FormatDuration(l.eta_seconds),
+      number(l.eval_return, "{:.1f}"), number(l.train_return, "{:.1f}"),
+      number(l.critic_loss, "{:.4g}"), l.steps_per_second);
 }
 
 void Progress::Finish() {

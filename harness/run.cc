@@ -25,8 +25,10 @@
 #include "core/strings.h"
 #include "db/store.h"
 #include "envs/registry.h"
+#include "harness/cost.h"
 #include "harness/experiment.h"
 #include "harness/progress.h"
+#include "harness/status.h"
 
 namespace qwr::harness {
 namespace {
@@ -280,16 +282,6 @@ class HeartbeatThread {
   std::thread thread_;
 };
 
-// Why a stored run's results are stale (their results versions differ from this binary's for
-// the run's components); empty when they are current or nothing was computed yet.
-std::string StaleResults(const db::RunRecord& run) {
-  if (run.iterations == 0 && run.env_steps == 0) return "";
-  return core::StaleComponents(
-      core::StoredResultsVersions(core::ProvenanceField(run.provenance, "results_version"),
-                                  run.algo, run.suite),
-      core::CurrentResultsVersions(run.algo, run.suite));
-}
-
 // The run reached its --stop-at deadline at an iteration boundary.
 class DeadlineReached : public std::runtime_error {
  public:
@@ -303,6 +295,62 @@ std::string NonFinite(const algorithms::IterationStats& stats, const algorithms:
   }
   if (!agent.ParametersFinite()) return "non-finite network parameters";
   return "";
+}
+
+// the critic's loss among an iteration's statistics (QWR and AWR: critic_loss, SAC: q_loss, PPO:
+// value_loss); NaN when the agent has none
+double CriticLoss(const algorithms::IterationStats& stats) {
+  for (const char* key : {"critic_loss", "q_loss", "value_loss"}) {
+    for (const auto& [k, v] : stats) {
+      if (k == key) return v;
+    }
+  }
+  return NAN;
+}
+
+// the resolved settings not at the algorithm's declared defaults, as "k=v k=v"
+std::string NonDefaultSettings(const ResolvedRun& r) {
+  const algorithms::AlgoConfig defaults = algorithms::Resolve(
+      r.algo, std::string(core::kDefaultsPreset), r.env, r.suite, /*overrides=*/{});
+  const core::Overrides declared = algorithms::ParseCanonical(defaults.settings);
+  std::string out;
+  for (const auto& kv : algorithms::ParseCanonical(r.settings)) {
+    if (std::find(declared.begin(), declared.end(), kv) != declared.end()) continue;
+    out += (out.empty() ? "" : " ") + kv.first + "=" + kv.second;
+  }
+  return out.empty() ? "none" : out;
+}
+
+// the iterations a run of these settings has for its budget, and its steps per iteration
+std::string BudgetText(const ResolvedRun& r) {
+  const int64_t iterations = IterationsFor(r.settings, r.budget_steps);
+  return fmt::format("{} env steps in {} iteration{} of {}", r.budget_steps, iterations,
+                     iterations == 1 ? "" : "s", StepsPerIteration(r.settings));
+}
+
+// What a run says before its first iteration (and `qwr run --dry-run` prints): what it is, its
+// budget, the settings not at their defaults, its files, and the expected wall time of the
+// iterations it has left by the cost model (harness/cost.h) of its database.
+std::string StartText(const ResolvedRun& r, const std::string& db_path,
+                      const std::string& checkpoint, int64_t done_iterations) {
+  const int64_t iterations = IterationsFor(r.settings, r.budget_steps);
+  const int64_t left = std::max<int64_t>(0, iterations - done_iterations);
+  const CostEstimate cost =
+      CostModel::FromDatabases({db_path}, Host()).PerIteration(r.label, r.env, r.algo, r.preset);
+  using core::TerminalSafe;
+  return fmt::format(
+      "run {}: {} preset {} on {} ({}), seed {}, label {}\n"
+      "  budget {}\n"
+      "  settings not at their declared defaults: {}\n"
+      "  database {}\n"
+      "  checkpoint {}\n"
+      "  expected time {} for {} iteration{} left ({:.1f} s per iteration, {})\n",
+      r.run_id, r.algo, r.preset, r.env, r.suite, r.seed, TerminalSafe(r.label), BudgetText(r),
+      TerminalSafe(NonDefaultSettings(r)),
+      TerminalSafe(std::filesystem::absolute(db_path).lexically_normal().string()),
+      TerminalSafe(checkpoint),
+      FormatDuration(static_cast<double>(left) * cost.seconds_per_iteration), left,
+      left == 1 ? "" : "s", cost.seconds_per_iteration, cost.source);
 }
 
 }  // namespace
@@ -573,6 +621,33 @@ int TrainRun(const RunOptions& options) {
   if (!staging) store.DeleteAfterIteration(r.run_id, experiment->iteration());
   experiment->set_budget(r.budget_steps);
 
+  // the start line, and where the run continues from
+  const int64_t iterations = IterationsFor(r.settings, r.budget_steps);
+  if (!options.quiet) {
+    std::string text = StartText(r, options.db_path, written_to, experiment->iteration());
+    if (staging && experiment->iteration() > 0) {
+      text += fmt::format(
+          "  continuing the restart from iteration {} of {} (checkpoint {}); the stored results "
+          "stay until it reaches {} env steps\n",
+          experiment->iteration(), iterations, read_from, staged.replace_at);
+    } else if (staging) {
+      text += fmt::format(
+          "  restarting from scratch; the stored results stay until it reaches {} env steps\n",
+          staged.replace_at);
+    } else if (experiment->iteration() > 0) {
+      if (was_done && r.budget_steps > stored.env_steps) {
+        text +=
+            fmt::format("  extending from {} to {} env steps\n", stored.env_steps, r.budget_steps);
+      }
+      text += fmt::format("  resuming from iteration {} of {} (checkpoint {})\n",
+                          experiment->iteration(), iterations, core::TerminalSafe(read_from));
+    } else {
+      text += "  starting from iteration 0\n";
+    }
+    std::fputs(text.c_str(), stderr);
+    std::fflush(stderr);
+  }
+
   // an extension of a finished run that stops short leaves it finished at its old budget
   auto keep_done = [&](const std::string& why) {
     if (!was_done || options.restart) return false;
@@ -585,8 +660,8 @@ int TrainRun(const RunOptions& options) {
   };
 
   Progress progress(stderr);
-  // the first line then shows the first iteration's own rate
-  progress.Start(static_cast<double>(experiment->env_steps()));
+  const int64_t first_iteration = experiment->iteration();
+  const int64_t first_steps = experiment->env_steps();
   const auto start = std::chrono::steady_clock::now();
   const double cpu_start = core::ProcessCpuSeconds();
   double last_eval = NAN;
@@ -653,9 +728,31 @@ int TrainRun(const RunOptions& options) {
       WriteCheckpoint(written_to, r.run_id, versions, *experiment, wall, cpu, staged);
       last_eval = result.eval.mean_return;
       if (!options.quiet) {
-        progress.Update(
-            static_cast<double>(result.env_steps), static_cast<double>(r.budget_steps), "steps",
-            fmt::format("{} | iter {} | eval {:.1f}", name, result.iteration + 1, last_eval));
+        // the rates of this process's iterations
+        const double elapsed =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        const int64_t trained = result.iteration + 1 - first_iteration;
+        IterationLine line;
+        line.name = name;
+        line.iteration = result.iteration + 1;
+        line.iterations = std::max(iterations, line.iteration);
+        line.env_steps = result.env_steps;
+        line.budget_steps = r.budget_steps;
+        line.elapsed_seconds = elapsed;
+        line.eta_seconds = experiment->Done() ? 0
+                           : trained > 0      ? elapsed / static_cast<double>(trained) *
+                                               static_cast<double>(line.iterations - line.iteration)
+                                         : NAN;
+        line.eval_return = last_eval;
+        if (!result.episodes.empty()) {
+          double sum = 0;
+          for (const auto& e : result.episodes) sum += e.ret;
+          line.train_return = sum / static_cast<double>(result.episodes.size());
+        }
+        line.critic_loss = CriticLoss(result.stats);
+        line.steps_per_second =
+            elapsed > 0 ? static_cast<double>(result.env_steps - first_steps) / elapsed : 0;
+        progress.Line(FormatIterationLine(line));
       }
       if (options.stop_at) iteration_seconds = core::WallClock() - iteration_start;
       core::ThrowIfStopRequested();
@@ -720,7 +817,32 @@ int TrainRun(const RunOptions& options) {
   return core::kExitOk;
 }
 
-double EvaluateRun(const std::string& db_path, const std::string& run_id, int episodes) {
+std::string DescribeRun(const RunOptions& options) {
+  const ResolvedRun r = ResolveRun(options);
+  std::optional<db::RunRecord> stored;
+  if (std::filesystem::exists(options.db_path)) {
+    db::StoreOptions existing;
+    existing.read_only = true;
+    stored = db::Store::Open(options.db_path, existing).GetRun(r.run_id);
+  }
+  // where TrainRun would write the checkpoint
+  const std::string checkpoint =
+      !options.checkpoint_dir.empty()              ? CheckpointIn(options.checkpoint_dir, r.run_id)
+      : stored && !stored->checkpoint_path.empty() ? stored->checkpoint_path
+                                                   : DefaultCheckpoint(options, r.run_id);
+  const db::RunRecord* run = stored ? &*stored : nullptr;
+  const std::string stale = run != nullptr ? StaleResults(*run) : "";
+  int64_t done = run != nullptr && stale.empty() ? run->iterations : 0;
+  if (run != nullptr && RunDone(*run, r.budget_steps)) {
+    done = IterationsFor(r.settings, r.budget_steps);
+  }
+  std::string state = RunState(run, r.settings, r.budget_steps, core::WallClock());
+  if (state == "stale") state += " (" + stale + ")";
+  return StartText(r, options.db_path, checkpoint, done) + "  status " + state +
+         "\n(dry run: nothing was trained or written)\n";
+}
+
+Reevaluation EvaluateRun(const std::string& db_path, const std::string& run_id, int episodes) {
   if (episodes < 1) {
     throw core::UsageError(
         fmt::format("--episodes must be a positive number of episodes, got {}", episodes));
@@ -728,10 +850,10 @@ double EvaluateRun(const std::string& db_path, const std::string& run_id, int ep
   db::StoreOptions existing;
   existing.read_only = true;
   db::Store store = db::Store::Open(db_path, existing);
-  const std::optional<db::RunRecord> run = store.GetRun(run_id);
-  if (!run) throw core::UsageError("no run '" + run_id + "' in " + db_path);
+  const std::optional<db::RunRecord> run = store.GetRun(store.FindRunId(run_id));
+  const std::string& id = run->run_id;
   if (run->checkpoint_path.empty() || !std::filesystem::exists(run->checkpoint_path)) {
-    throw core::RuntimeError("run " + run_id + " has no checkpoint to evaluate" +
+    throw core::RuntimeError("run " + id + " has no checkpoint to evaluate" +
                              (run->checkpoint_path.empty()
                                   ? std::string()
                                   : " (expected at " + run->checkpoint_path + ")"));
@@ -740,15 +862,10 @@ double EvaluateRun(const std::string& db_path, const std::string& run_id, int ep
                                       run->suite, run->settings, 0};
   auto experiment = BuildExperiment(config, run->seed, run->budget_steps, episodes);
   double wall = 0, cpu = 0;
-  ReadCheckpoint(run->checkpoint_path, run_id, core::CurrentResultsVersions(run->algo, run->suite),
+  ReadCheckpoint(run->checkpoint_path, id, core::CurrentResultsVersions(run->algo, run->suite),
                  *experiment, wall, cpu);
   const EvalResult eval = experiment->Evaluate(episodes);
-  std::printf("%s %s seed %llu after %lld env steps: mean return %.3f ± %.3f over %d episodes\n",
-              core::TerminalSafe(run->label).c_str(), run->env.c_str(),
-              static_cast<unsigned long long>(run->seed),
-              static_cast<long long>(experiment->env_steps()), eval.mean_return, eval.std_return,
-              eval.episodes);
-  return eval.mean_return;
+  return {*run, experiment->env_steps(), eval.mean_return, eval.std_return, eval.episodes};
 }
 
 }  // namespace qwr::harness

@@ -10,6 +10,7 @@
 #include <string_view>
 
 #include "core/params.h"
+#include "db/store.h"
 
 namespace qwr::harness {
 
@@ -64,15 +65,29 @@ ResolvedRun ResolveRun(const RunOptions& options);
 // does not finish leaves it finished, at its old budget.
 int TrainRun(const RunOptions& options);
 
+// What `qwr run --dry-run` prints: the run's start line (what it is, its budget, the settings
+// not at their defaults, its database and checkpoint, the expected time of what it has left)
+// and its state: done, running k/N, partial k/N, stale (why) or todo (harness/status.h). The
+// database is only read; a missing one holds nothing. UsageError as ResolveRun.
+std::string DescribeRun(const RunOptions& options);
+
 // Checks a checkpoint's envelope (magic, format, checksum of the payload) and returns the
 // payload (and, if `format` is given, stores the format there: 4 or 5); core::RuntimeError
 // naming `source` otherwise. Exposed for the fuzz target.
 std::string CheckpointPayload(std::string_view bytes, const std::string& source,
                               uint64_t* format = nullptr);
 
-// Re-evaluates the latest checkpoint of a stored run; prints and returns the mean return.
-// UsageError when `episodes` is below 1.
-double EvaluateRun(const std::string& db_path, const std::string& run_id, int episodes);
+// A re-evaluation of a stored run's latest checkpoint.
+struct Reevaluation {
+  db::RunRecord run;
+  int64_t env_steps = 0;  // of the checkpoint
+  double mean_return = 0, std_return = 0;
+  int episodes = 0;
+};
+
+// Re-evaluates the latest checkpoint of a stored run (`run_id` a whole id or a unique prefix of
+// one). UsageError when `episodes` is below 1 or no run matches.
+Reevaluation EvaluateRun(const std::string& db_path, const std::string& run_id, int episodes);
 
 }  // namespace qwr::harness
 

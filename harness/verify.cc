@@ -34,19 +34,7 @@ std::string FindRunId(const std::string& db_path, const std::string& text) {
   if (text.empty()) throw core::UsageError("a run id (or a unique prefix of one) is needed");
   db::StoreOptions read_only;
   read_only.read_only = true;
-  db::Store store = db::Store::Open(db_path, read_only);
-  if (store.GetRun(text)) return text;
-  std::vector<std::string> matches;
-  for (const db::RunRecord& r : store.Runs()) {
-    if (r.run_id.rfind(text, 0) == 0) matches.push_back(r.run_id);
-  }
-  if (matches.size() == 1) return matches[0];
-  if (matches.empty()) {
-    throw core::UsageError(
-        fmt::format("no run '{}' in {} (qwr db --db {} ls lists them)", text, db_path, db_path));
-  }
-  throw core::UsageError(fmt::format("'{}' is the prefix of {} runs in {}: {}; give more of the id",
-                                     text, matches.size(), db_path, fmt::join(matches, ", ")));
+  return db::Store::Open(db_path, read_only).FindRunId(text);
 }
 
 VerifyResult VerifyRun(const VerifyOptions& options) {

@@ -4,6 +4,7 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdint>
+#include <exception>
 #include <functional>
 #include <string>
 #include <string_view>
@@ -16,14 +17,19 @@ void RegisterCommands(CLI::App& app);
 // Runs the subcommand that was parsed; returns the exit code.
 int RunSelected(CLI::App& app);
 
+// The exit code of a command that ended with `e`: 73 busy, 2 usage, 1 anything else.
+int ExitCodeOf(const std::exception& e);
+
 // Each commands_*.cc adds its subcommands through this: `run` is called when it was selected.
 void AddCommand(CLI::App& app, CLI::App* sub, std::function<int()> run);
 
-// The text of an integer flag as a number in [lo, hi]: UsageError naming the flag otherwise
-// (never wrapped or saturated: "-1" is not a seed, 10^20 is not a budget).
+// The text of an integer flag as a number in [lo, hi], written as digits, 100_000, 1e5 or 100k
+// (core::ParseCount): UsageError naming the flag otherwise (never wrapped or saturated: 10^20 is
+// not a budget).
 int64_t ParseIntFlag(std::string_view flag, const std::string& text, int64_t lo, int64_t hi);
 
-// The same for a seed: an integer in [0, 2^63 - 1] (what a database and a manifest hold).
+// A seed: digits only, an integer in [0, 2^63 - 1] (what a database and a manifest hold; "-1"
+// and "1e3" are not seeds).
 uint64_t ParseSeedFlag(std::string_view flag, const std::string& text);
 
 // A positive finite number of seconds.

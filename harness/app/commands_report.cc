@@ -92,12 +92,15 @@ void AddReportCommands(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--sweep", flags->sweep, "only the runs of this sweep (default: every run)");
   sub->add_option("--at-steps", flags->at_steps,
-                  "also tabulate final scores at these env steps (repeatable)");
+                  "also tabulate final scores at these env steps (repeatable)")
+      ->type_name("INT");
   sub->add_option("--bootstrap-seed", flags->bootstrap_seed, "seed of every bootstrap")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->type_name("INT");
   sub->add_option("--reps", flags->reps,
                   "bootstrap replicates of every statistic, at least 100 (default: 50000 for "
-                  "aggregates, 2000 for the others)");
+                  "aggregates, 2000 for the others)")
+      ->type_name("INT");
   AddCommand(app, sub, [flags] { return RunReport(*flags); });
 }
 

@@ -21,6 +21,7 @@
 #include "harness/app/commands.h"
 #include "harness/cost.h"
 #include "harness/run.h"
+#include "harness/status.h"
 #include "sweeps/filter.h"
 #include "sweeps/plan.h"
 #include "sweeps/runner.h"
@@ -96,20 +97,11 @@ struct StoredCells {
     return out;
   }
 
-  // why the run's results are stale (computed under other results versions of its core,
-  // algorithm or suite than this binary's); empty when current or nothing is computed yet
-  static std::string Stale(const db::RunRecord& run) {
-    if (run.iterations == 0 && run.env_steps == 0) return "";
-    return core::StaleComponents(
-        core::StoredResultsVersions(core::ProvenanceField(run.provenance, "results_version"),
-                                    run.algo, run.suite),
-        core::CurrentResultsVersions(run.algo, run.suite));
-  }
+  static std::string Stale(const db::RunRecord& run) { return harness::StaleResults(run); }
 
   // done at this binary's results versions: a stale run is never done
   static bool Done(const db::RunRecord& run, const sweeps::Cell& c) {
-    return run.status == db::RunStatus::kDone && run.env_steps >= c.budget_steps &&
-           Stale(run).empty();
+    return harness::RunDone(run, c.budget_steps);
   }
 
   bool IsStale(const sweeps::Cell& c) const {
@@ -128,21 +120,9 @@ struct StoredCells {
   }
 };
 
-// a lease whose heartbeat is this recent belongs to a live trainer (qwr run's default
-// --stale-lease-seconds)
-constexpr double kLiveLeaseSeconds = 120;
-
 // "done", "running k/N", "partial k/N", "stale" or "todo", in the words of `qwr sweep --dry-run`
 std::string CellState(const StoredCells& stored, const sweeps::Cell& c, double now) {
-  const db::RunRecord* run = stored.Find(c);
-  if (run == nullptr) return "todo";
-  if (StoredCells::Done(*run, c)) return "done";
-  const int64_t total = harness::IterationsFor(c.settings, c.budget_steps);
-  const bool live = !run->lease_host.empty() && now - run->lease_heartbeat < kLiveLeaseSeconds;
-  if (live) return fmt::format("running {}/{}", run->iterations, total);
-  if (!StoredCells::Stale(*run).empty()) return "stale";
-  if (run->iterations > 0) return fmt::format("partial {}/{}", run->iterations, total);
-  return "todo";
+  return harness::RunState(stored.Find(c), c.settings, c.budget_steps, now);
 }
 
 // wall seconds a cell has left, by the cost model
@@ -333,13 +313,17 @@ void AddSweep(CLI::App& app) {
   auto f = std::make_shared<SweepFlags>();
   sub->add_option("file", f->file, "sweep file (TOML)")->required();
   sub->add_option("--db", f->db, "SQLite database")->capture_default_str();
-  sub->add_option("--jobs,-j", f->jobs, "cells running at the same time")->capture_default_str();
+  sub->add_option("--jobs,-j", f->jobs, "cells running at the same time")
+      ->capture_default_str()
+      ->type_name("INT");
   sub->add_option("--retries", f->retries, "extra attempts for a failed cell")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->type_name("INT");
   sub->add_flag("--dry-run", f->dry_run, "print the cells and which are done; run nothing");
   sub->add_option("--only", f->only,
                   "keep the cells with key=value[,value...] (label, algo, preset, env, seed); "
                   "repeat for several keys, e.g. --only label=QWR-LSE,AWR-trax --only env=Hopper")
+      ->type_name("KEY=V[,V...]")
       ->allow_extra_args(false);
   sub->add_option("--done-in", f->done_in,
                   "another database (read-only) whose done cells count as done here, e.g. the "
@@ -347,7 +331,8 @@ void AddSweep(CLI::App& app) {
   sub->add_option("--deadline", f->deadline,
                   "wall time from now (e.g. 45m, 2h, 1h30m): start only the cells predicted to "
                   "end by then, and stop running ones at an iteration boundary when it comes "
-                  "(exit 75, resumable)");
+                  "(exit 75, resumable)")
+      ->type_name("DURATION");
   sub->add_flag("--rerun-stale", f->rerun_stale,
                 "train stale cells again (results of other results versions of their core, "
                 "algorithm or env suite), after moving their rows to the archive tables; without "
@@ -360,13 +345,15 @@ void AddSweep(CLI::App& app) {
   sub->add_option("--max-parallel", f->slurm.max_parallel,
                   "array tasks running at once (0: no limit)")
       ->needs(slurm)
-      ->capture_default_str();
+      ->capture_default_str()
+      ->type_name("INT");
   sub->add_option("--time", f->slurm.time, "time limit of an array task")
       ->needs(slurm)
       ->capture_default_str();
   sub->add_option("--cpus-per-task", f->slurm.cpus_per_task, "CPUs of an array task")
       ->needs(slurm)
-      ->capture_default_str();
+      ->capture_default_str()
+      ->type_name("INT");
   sub->add_option("--mem", f->slurm.mem, "memory of an array task (empty: the cluster's)")
       ->needs(slurm)
       ->capture_default_str();
@@ -411,7 +398,9 @@ void AddTask(CLI::App& app) {
   CLI::App* sub = app.add_subcommand("task", "run one cell of a sweep manifest (a Slurm task)");
   auto f = std::make_shared<TaskFlags>();
   sub->add_option("--manifest", f->manifest, "manifest written by `qwr sweep --slurm`")->required();
-  sub->add_option("--index", f->index, "cell index (the array task id)")->required();
+  sub->add_option("--index", f->index, "cell index (the array task id)")
+      ->required()
+      ->type_name("INT");
   sub->add_option("--db", f->db, "the task's own shard database")->required();
   sub->add_option("--checkpoint-dir", f->checkpoint_dir,
                   "checkpoint folder (default: checkpoints/ beside the manifest)");

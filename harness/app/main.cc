@@ -25,14 +25,9 @@ int main(int argc, char** argv) {
   }
   try {
     return qwr::app::RunSelected(app);
-  } catch (const qwr::core::BusyError& e) {
-    std::fprintf(stderr, "qwr: %s\n", e.what());
-    return qwr::core::kExitBusy;
-  } catch (const qwr::core::UsageError& e) {
-    std::fprintf(stderr, "qwr: error: %s\n", e.what());
-    return qwr::core::kExitUsage;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "qwr: error: %s\n", e.what());
-    return qwr::core::kExitRuntime;
+    const int code = qwr::app::ExitCodeOf(e);
+    std::fprintf(stderr, "qwr: %s%s\n", code == qwr::core::kExitBusy ? "" : "error: ", e.what());
+    return code;
   }
 }

@@ -911,3 +911,66 @@ TEST_CASE("Merge copies membership and archives, and reads a schema-1 shard as m
 }
 
 }  // namespace qwr::db
+
+namespace qwr::db {
+namespace {
+
+// issue 24, item 4
+TEST_CASE("FindRunId takes a whole id or a unique prefix and names the matches otherwise") {
+  const std::string path = TempDir("prefix") + "/qwr.db";
+  Store store = Store::Open(path);
+  for (const char* id : {"abc123", "abc456", "abd000"}) {
+    RunRecord r = MakeRun("Toy", 1);
+    r.run_id = id;
+    store.UpsertRun(r);
+  }
+  CHECK(store.FindRunId("abc123") == "abc123");
+  CHECK(store.FindRunId("abc4") == "abc456");
+  CHECK(store.FindRunId("abd") == "abd000");
+  CHECK_THROWS_WITH(store.FindRunId("abc"),
+                    Catch::Contains("'abc' is the prefix of 2 runs in " + path) &&
+                        Catch::Contains("abc123, abc456"));
+  CHECK_THROWS_WITH(store.FindRunId("ff"), Catch::Contains("no run 'ff' in " + path));
+  CHECK_THROWS_AS(store.FindRunId(""), core::UsageError);
+  // a prefix is text, never a LIKE pattern
+  CHECK_THROWS_AS(store.FindRunId("ab%"), core::UsageError);
+  CHECK_THROWS_AS(store.FindRunId("a_c"), core::UsageError);
+}
+
+TEST_CASE("LongCsv writes every number as one tidy row, sorted by label, env and seed") {
+  const std::string path = TempDir("long") + "/qwr.db";
+  Store store = Store::Open(path);
+  RunRecord b = MakeRun("Toy", 2);
+  b.label = "B";
+  RunRecord a2 = MakeRun("Toy", 2);
+  a2.settings += "\nx=1";
+  a2.run_id = core::RunId(a2.algo, a2.settings, a2.env, a2.seed);
+  a2.label = "A,quoted";
+  RunRecord a1 = a2;
+  a1.seed = 1;
+  a1.run_id = core::RunId(a1.algo, a1.settings, a1.env, a1.seed);
+  for (const RunRecord& r : {b, a2, a1}) {
+    store.UpsertRun(r);
+    store.RecordIteration(r.run_id, MakeIteration(1));
+  }
+  IterationRecord nan = MakeIteration(2);
+  nan.stats = {{"critic_loss", std::nan("")}};
+  nan.episodes.clear();
+  store.RecordIteration(b.run_id, nan);
+  const std::string header = "run_id,label,env,seed,env_steps,metric,value\n";
+  // one iteration: the evaluation, its statistics by key, the episode
+  auto rows = [](const RunRecord& r, const std::string& label) {
+    const std::string head = r.run_id + "," + label + ",Toy," + std::to_string(r.seed) + ",1000,";
+    return head + "eval_return,10\n" + head + "eval_return_std,1\n" + head + "actor_loss,-0.25\n" +
+           head + "critic_loss,0.5\n" + head + "episode_return,3\n" + head +
+           "episode_length,1000\n";
+  };
+  const std::string b2 = b.run_id + ",B,Toy,2,2000,";
+  CHECK(store.LongCsv() == header + rows(a1, "\"A,quoted\"") + rows(a2, "\"A,quoted\"") +
+                               rows(b, "B") + b2 + "eval_return,20\n" + b2 + "eval_return_std,1\n" +
+                               b2 + "critic_loss,\n");
+  CHECK(Store::Open(TempDir("long-empty") + "/qwr.db").LongCsv() == header);
+}
+
+}  // namespace
+}  // namespace qwr::db

@@ -3,3 +3,10 @@ qwr_test(harness_unit_tests SOURCES progress_test.cc verify_test.cc cost_test.cc
 qwr_test(harness_tests SOURCES run_cli_test.cc LIBS qwr_harness qwr_db)
 target_compile_definitions(harness_tests PRIVATE QWR_BINARY="$<TARGET_FILE:qwr>")
 add_dependencies(harness_tests qwr)
+
+# issue 24, item 4: --json on run, eval, db ls and db show; db ls sorted and filtered; run-id
+# prefixes; db export --long
+add_test(NAME "harness: --json, db ls filters, run-id prefixes and the long CSV are for programs"
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/machine_output.sh $<TARGET_FILE:qwr>)
+set_tests_properties("harness: --json, db ls filters, run-id prefixes and the long CSV are for programs"
+                     PROPERTIES TIMEOUT 180 LABELS harness)

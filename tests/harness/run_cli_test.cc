@@ -176,6 +176,18 @@ std::vector<std::string> QwrArgs(const std::string& db, int64_t steps, uint64_t 
           "--quiet"};
 }
 
+// `args` and then `more`.
+std::vector<std::string> With(std::vector<std::string> args, const std::vector<std::string>& more) {
+  args.insert(args.end(), more.begin(), more.end());
+  return args;
+}
+
+// `args` without --quiet: with the start line and the progress lines.
+std::vector<std::string> Loud(std::vector<std::string> args) {
+  std::erase(args, std::string("--quiet"));
+  return args;
+}
+
 // The run id the CLI derives for QwrArgs (budget excluded).
 std::string QwrRunId(uint64_t seed = 7) {
   RunOptions o;
@@ -511,9 +523,18 @@ TEST_CASE("SIGTERM mid-iteration exits 75 as interrupted and the rerun finishes 
   CHECK(run->lease_host.empty());
   CHECK(run->iterations >= after_iterations);
 
-  const Outcome rerun = RunQwr(QwrArgs(db, kSteps), dir);
+  // issue 24: the dry run calls it partial, the rerun says where it resumes from
+  const std::string at = std::to_string(run->iterations);
+  const Outcome dry = RunQwr(With(QwrArgs(db, kSteps), {"--dry-run"}), dir);
+  INFO(dry.out);
+  CHECK(dry.exit_code == 0);
+  CHECK(dry.out.find("status partial " + at + "/5\n") != std::string::npos);
+  const Outcome rerun = RunQwr(Loud(QwrArgs(db, kSteps)), dir);
   INFO(rerun.err);
   REQUIRE(rerun.exit_code == 0);
+  CHECK(rerun.err.find("resuming from iteration " + at + " of 5 (checkpoint " +
+                       CheckpointOf(db, run_id) + ")") != std::string::npos);
+  CHECK(rerun.err.find("extending") == std::string::npos);
   CHECK(ReadRun(db, run_id)->status == db::RunStatus::kDone);
   RequireSame(ReadResults(db, run_id), want);
 }
@@ -552,6 +573,143 @@ TEST_CASE("Extending a finished QWR run to a larger budget equals a run made wit
   CHECK(run->env_steps == 4000);
   CHECK(run->budget_steps == 4000);
   RequireSame(ReadResults(db, run_id), want);
+}
+
+// issue 24, items 1 and 2
+TEST_CASE("qwr run says what it starts, resumes and extends, and --dry-run how far it is",
+          "[harness][cli][start]") {
+  TempDir dir;
+  const std::string db = dir / "start.sqlite";
+  const std::string run_id = QwrRunId();
+  const std::string ckpt = CheckpointOf(db, run_id);
+  auto count = [](const std::string& text, const std::string& part) {
+    size_t n = 0;
+    for (size_t at = text.find(part); at != std::string::npos; at = text.find(part, at + 1)) ++n;
+    return n;
+  };
+
+  // a dry run reads nothing that is not there and writes nothing
+  const Outcome todo = RunQwr(With(QwrArgs(db, 1000), {"--dry-run"}), dir);
+  INFO(todo.err);
+  REQUIRE(todo.exit_code == 0);
+  CHECK(todo.out.find("run " + run_id + ": qwr preset quick on ChainGrid (toy), seed 7") !=
+        std::string::npos);
+  CHECK(todo.out.find("expected time") != std::string::npos);
+  CHECK(todo.out.find("  status todo\n") != std::string::npos);
+  CHECK_FALSE(fs::exists(db));
+
+  // the start line: what, budget, the settings off their defaults, files, expected time
+  const Outcome first = RunQwr(Loud(QwrArgs(db, 1000)), dir);
+  INFO(first.err);
+  REQUIRE(first.exit_code == 0);
+  const std::string& e = first.err;
+  CHECK(e.find("run " + run_id +
+               ": qwr preset quick on ChainGrid (toy), seed 7, label qwr-quick\n") == 0);
+  CHECK(e.find("  budget 1000 env steps in 2 iterations of 500\n") != std::string::npos);
+  CHECK(e.find("n_critic_steps=" + std::to_string(kTrainSteps)) != std::string::npos);
+  CHECK(e.find("steps_per_iteration=500") != std::string::npos);
+  CHECK(e.find("  database " + db + "\n") != std::string::npos);
+  CHECK(e.find("  checkpoint " + ckpt + "\n") != std::string::npos);
+  CHECK(e.find("  expected time ") != std::string::npos);
+  CHECK(e.find("for 2 iterations left (60.0 s per iteration, default for qwr quick)") !=
+        std::string::npos);
+  CHECK(e.find("  starting from iteration 0\n") != std::string::npos);
+  // off a terminal: one progress line per iteration, before the first of which the start
+  // line is complete
+  CHECK(count(e, " | iter ") == 2);
+  CHECK(e.find("starting from iteration 0") < e.find(" | iter 1/2 | 500/1000 steps | "));
+  CHECK(e.find(" | iter 2/2 | 1000/1000 steps | ") != std::string::npos);
+  for (const char* part :
+       {" elapsed, ETA ", " | eval ", " | train return ", " | critic loss ", " steps/s\n"}) {
+    CHECK(count(e, part) == 2);
+  }
+  // ChainGrid's episodes end within an iteration, and QWR reports its critic's loss
+  CHECK(e.find("train return -") == std::string::npos);
+  CHECK(e.find("critic loss -") == std::string::npos);
+
+  const Outcome done = RunQwr(With(QwrArgs(db, 1000), {"--dry-run"}), dir);
+  CHECK(done.out.find("  status done\n") != std::string::npos);
+  CHECK(done.out.find("for 0 iterations left") != std::string::npos);
+  const Outcome more = RunQwr(With(QwrArgs(db, 2000), {"--dry-run"}), dir);
+  CHECK(more.out.find("  status partial 2/4\n") != std::string::npos);
+  // the cost model has the first run's iterations now
+  CHECK(more.out.find("for 2 iterations left") != std::string::npos);
+  CHECK(more.out.find("measured: last 1 iterations") != std::string::npos);
+
+  // an extension says so, and where it resumes
+  const Outcome extended = RunQwr(Loud(QwrArgs(db, 2000)), dir);
+  INFO(extended.err);
+  REQUIRE(extended.exit_code == 0);
+  CHECK(extended.err.find("  extending from 1000 to 2000 env steps\n  resuming from iteration 2 "
+                          "of 4 (checkpoint " +
+                          ckpt + ")\n") != std::string::npos);
+  CHECK(count(extended.err, " | iter ") == 2);
+  CHECK(extended.err.find(" | iter 3/4 | 1500/2000 steps") != std::string::npos);
+  // --quiet says nothing at all
+  const Outcome quiet = RunQwr(QwrArgs(db, 2500), dir);
+  REQUIRE(quiet.exit_code == 0);
+  CHECK(quiet.err.empty());
+}
+
+// issue 24, item 5
+TEST_CASE("Numbers are numbers: counts as 1e5, 100k or 100_000, typed flags, one env described",
+          "[harness][cli][numbers]") {
+  TempDir dir;
+  const std::string db = dir / "n.sqlite";
+  for (const char* steps : {"1500", "1_500", "1.5e3", "1.5k", "15e2"}) {
+    INFO(steps);
+    const Outcome o = RunQwr({"run", "--algo", "qwr", "--env", "ChainGrid", "--preset", "quick",
+                              "--db", db, "--steps", steps, "--eval-episodes", "1e1", "--dry-run"},
+                             dir);
+    INFO(o.err);
+    CHECK(o.exit_code == 0);
+    CHECK(o.out.find("  budget 1500 env steps in 3 iterations of 500\n") != std::string::npos);
+  }
+  // a count flag trains with the count it reads
+  const Outcome trained = RunQwr(
+      {"run", "--algo", "random", "--env", "ChainGrid", "--db", db, "--steps", "2k", "--quiet"},
+      dir);
+  INFO(trained.err);
+  REQUIRE(trained.exit_code == 0);
+  CHECK(db::Store::Open(db).Runs().front().env_steps == 2000);
+
+  // --help names the type of every numeric flag, never TEXT
+  const Outcome help = RunQwr({"run", "--help"}, dir);
+  REQUIRE(help.exit_code == 0);
+  for (const char* flag :
+       {"--seed INT", "--steps INT", "--eval-episodes INT", "--stale-lease-seconds SECONDS",
+        "--stop-at UNIX_SECONDS", "--threads INT", "--set KEY=VALUE"}) {
+    INFO(flag);
+    CHECK(help.out.find(flag) != std::string::npos);
+  }
+  for (const std::vector<std::string>& command : {std::vector<std::string>{"run", "--help"},
+                                                  {"eval", "--help"},
+                                                  {"verify", "--help"},
+                                                  {"sweep", "--help"},
+                                                  {"report", "--help"},
+                                                  {"task", "--help"}}) {
+    const Outcome o = RunQwr(command, dir);
+    INFO(Joined(command) << "\n" << o.out);
+    CHECK(o.exit_code == 0);
+    // every TEXT left is a path or a name
+    std::istringstream lines(o.out);
+    for (std::string line; std::getline(lines, line);) {
+      if (line.find(" TEXT") == std::string::npos) continue;
+      INFO(line);
+      for (const char* numeric : {"--seed", "--steps", "--episodes", "--iterations", "--jobs",
+                                  "--retries", "--deadline", "--reps", "--at-steps", "--index",
+                                  "--max-parallel", "--cpus-per-task", "--bootstrap-seed"}) {
+        CHECK(line.find(std::string(numeric) + " ") == std::string::npos);
+      }
+    }
+  }
+
+  // one environment
+  const Outcome hopper = RunQwr({"envs", "Hopper"}, dir);
+  INFO(hopper.err);
+  REQUIRE(hopper.exit_code == 0);
+  CHECK(hopper.out.find("Hopper (suite mujoco)\n  observation 11\n  actions ") == 0);
+  CHECK(hopper.out.find("  time limit 1000 steps\n") != std::string::npos);
 }
 
 TEST_CASE("Two qwr run processes writing one database at once both complete with all rows",
@@ -637,6 +795,21 @@ TEST_CASE("Bad command-line input exits 2 with a clear message and writes nothin
        with({"--algo", "qwr", "--env", "ChainGrid", "--seed", "9223372036854775808"}), "--seed"},
       {"non-integer --seed", with({"--algo", "qwr", "--env", "ChainGrid", "--seed", "1e3"}),
        "--seed"},
+      // issue 24: every key --set takes is among the suggestions, the loop's too
+      {"unknown key near a loop key",
+       with({"--algo", "qwr", "--env", "ChainGrid", "--set", "clip_actoins=true"}),
+       "(did you mean 'clip_actions'?)"},
+      {"the loop's keys are valid choices",
+       with({"--algo", "qwr", "--env", "ChainGrid", "--set", "colect=episodes"}),
+       "collect, truncation_as_terminal"},
+      {"--steps that is not a count",
+       {"run", "--db", db, "--algo", "qwr", "--env", "ChainGrid", "--steps", "1e-3", "--quiet"},
+       "--steps expects an integer in [1, 9223372036854775807] (e.g. 100000, 100_000, 1e5, 100k), "
+       "got '1e-3'"},
+      {"--steps with a unit it does not know",
+       {"run", "--db", db, "--algo", "qwr", "--env", "ChainGrid", "--steps", "100K", "--quiet"},
+       "got '100K'"},
+      {"unknown env to describe", {"envs", "Hoper"}, "(did you mean 'Hopper'?)"},
       {"empty --db",
        {"run", "--db", "", "--algo", "qwr", "--env", "ChainGrid", "--steps", "500", "--quiet"},
        "--db"},
@@ -993,11 +1166,6 @@ std::vector<double> RecordedTimes(const std::string& db, const std::string& run_
   std::vector<double> out;
   for (const auto& i : db::Store::Open(db, existing).Iterations(run_id)) out.push_back(i.recorded);
   return out;
-}
-
-std::vector<std::string> With(std::vector<std::string> args, const std::vector<std::string>& more) {
-  args.insert(args.end(), more.begin(), more.end());
-  return args;
 }
 
 // The replace_at field of a checkpoint's staged section (0: nothing staged).

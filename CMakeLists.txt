@@ -35,6 +35,7 @@ add_subdirectory(harness)
 add_subdirectory(sweeps)
 add_subdirectory(reports)
 add_subdirectory(harness/app)
+include(cmake/Data.cmake)
 
 if(QWR_BUILD_TESTS)
   enable_testing()

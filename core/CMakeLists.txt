@@ -1,4 +1,4 @@
-add_library(qwr_core clock.cc count.cc hash.cc interrupt.cc json.cc params.cc process.cc
+add_library(qwr_core clock.cc count.cc data.cc hash.cc interrupt.cc json.cc params.cc process.cc
                      provenance.cc rng.cc serialize.cc spaces.cc strings.cc)
 target_include_directories(qwr_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(qwr_core PUBLIC qwr_flags fmt::fmt)

@@ -7,5 +7,3 @@ add_library(qwr_reports statistics.cc reference.cc svg.cc builder.cc load.cc con
 target_include_directories(qwr_reports PUBLIC ${PROJECT_SOURCE_DIR})
 # degenerate_section.cc reads the chains' exact returns; theorem2.cc runs QWR's actor update
 target_link_libraries(qwr_reports PUBLIC qwr_core qwr_db qwr_algorithms qwr_envs_toy fmt::fmt)
-target_compile_definitions(qwr_reports PRIVATE
-  QWR_REPORTS_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")

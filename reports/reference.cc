@@ -9,6 +9,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/data.h"
 #include "core/error.h"
 
 namespace qwr::reports {
@@ -46,7 +47,7 @@ double ParseDouble(const std::string& s, std::string_view name, int line_no) {
 
 }  // namespace
 
-std::string DefaultReferencePath() { return QWR_REPORTS_SOURCE_DIR "/reference-results.csv"; }
+std::string DefaultReferencePath() { return core::FindData("reference-results.csv"); }
 
 std::vector<ReferenceRow> ParseReference(std::string_view text, std::string_view name) {
   static const std::vector<std::string> kHeader = {"source",    "suite", "env",    "algorithm",

@@ -38,7 +38,8 @@ struct ReferenceRow {
   bool Suspect() const { return check.rfind("suspect", 0) == 0; }
 };
 
-// The CSV shipped beside this file (path fixed at compile time from the source directory).
+// reference-results.csv in the data folder (core/data.h: $QWR_DATA_DIR, else share/qwr beside
+// the binary, where the build and `cmake --install` put it); RuntimeError naming where it looked.
 std::string DefaultReferencePath();
 
 // Parses the reference CSV and applies reference-checks.csv from the same folder when it exists;

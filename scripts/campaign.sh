@@ -5,8 +5,9 @@
 # finished ones are committed as shards.
 #
 #   scripts/campaign.sh start [--jobs N] [--deadline DURATION]
-#       builds qwr from the committed tree (a dirty tree is refused), copies the binary to
-#       $QWR_CAMPAIGN_DIR/bin/qwr-<code version> and runs the groups of the order file one after
+#       builds qwr from the committed tree (a dirty tree is refused), copies the binary and its
+#       data to $QWR_CAMPAIGN_DIR/versions/<code version>/{bin/qwr,share/qwr} (linked as
+#       $QWR_CAMPAIGN_DIR/bin/qwr-<code version>) and runs the groups of the order file one after
 #       another with that private copy (a rebuild never changes what runs). One campaign per
 #       folder: a second start reports the first. Cells done in results/table1.sqlite are
 #       skipped; cells started earlier by a plain `qwr sweep ... --db $QWR_CAMPAIGN_DIR/table1.sqlite`
@@ -82,18 +83,31 @@ private_binary() {
       die "configure failed: $dir/build.log" 1
     nice -n 10 cmake --build "$build" -j "$(nproc)" --target qwr >> "$dir/build.log" 2>&1 ||
       die "build failed: $dir/build.log" 1
-    built="$build/harness/app/qwr"
+    built="$build/bin/qwr"
     # configure stamps the code version: it must be HEAD's
     "$built" --version | grep -q "($(git -C "$root" rev-parse --short=12 HEAD))" ||
       die "$built is not a build of HEAD ($("$built" --version))" 1
   fi
   version="$("$built" --version | sed -n 's/.*(\(.*\)).*/\1/p')"
   [ -n "$version" ] || die "cannot read the code version of $built" 1
+  # the binary with its data (core/data.h: share/qwr above the binary's folder), as an install
+  # lays them out; the link in bin/ resolves to it, so the copy finds its own data
+  local data="${QWR_DATA_DIR:-}"
+  [ -n "$data" ] || data="$(cd "$(dirname "$(realpath "$built")")/.." && pwd)/share/qwr"
+  [ -d "$data" ] || die "no data folder $data beside $built (a build's build/bin/qwr or an installed PREFIX/bin/qwr has one)" 1
+  local home="$dir/versions/$version"
+  if [ ! -x "$home/bin/qwr" ] || ! cmp -s "$built" "$home/bin/qwr" ||
+    ! diff -r -q "$data" "$home/share/qwr" > /dev/null 2>&1; then
+    rm -rf "$home.tmp.$$"
+    mkdir -p "$home.tmp.$$/bin" "$home.tmp.$$/share"
+    cp "$built" "$home.tmp.$$/bin/qwr"
+    cp -r "$data" "$home.tmp.$$/share/qwr"
+    rm -rf "$home"
+    mv "$home.tmp.$$" "$home"
+  fi
   mkdir -p "$dir/bin"
   local copy="$dir/bin/qwr-$version"
-  if [ ! -x "$copy" ] || ! cmp -s "$built" "$copy"; then
-    cp "$built" "$copy.tmp.$$" && mv "$copy.tmp.$$" "$copy"
-  fi
+  ln -sfn "../versions/$version/bin/qwr" "$copy"
   # the sweep and the order as this version planned them
   cp "$sweep" "$dir/bin/$(basename "$sweep" .toml)-$version.toml"
   cp "$order" "$dir/bin/order-$version.txt"
@@ -311,7 +325,7 @@ cmd_merge() {
 
 # results/table1.sqlite, its report and the README's table, from every shard
 # (with the campaign's binary, or $QWR_CAMPAIGN_BINARY: after a change to the report code,
-# `QWR_CAMPAIGN_BINARY=build/harness/app/qwr scripts/campaign.sh merge` writes the report anew)
+# `QWR_CAMPAIGN_BINARY=build/bin/qwr scripts/campaign.sh merge` writes the report anew)
 rebuild() {
   local bin="${QWR_CAMPAIGN_BINARY:-}"
   [ -n "$bin" ] || bin="$(campaign_binary)"

@@ -14,7 +14,7 @@ cd "$root"
 bash scripts/setup.sh --browser
 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DQWR_BUILD_TESTS=OFF -DQWR_BUILD_BENCH=OFF
 cmake --build "$build" -j "$(nproc)" --target qwr
-qwr="$build/harness/app/qwr"
+qwr="$build/bin/qwr"
 
 mkdir -p "$out"
 db="$out/results.sqlite"
@@ -33,4 +33,7 @@ echo "demo finished in $(( $(date +%s) - start )) s after the build (sweep exit 
 echo "  database:  $db   (qwr db --db $db ls | show RUN | export --csv DIR)"
 echo "  report:    $out/report/index.html   (and report.md, CSVs)"
 echo "  cell logs: $db.logs/"
+echo "  binary:    $qwr   (with its data in $build/share/qwr)"
+echo "  to call it qwr:  export PATH=\"$build/bin:\$PATH\"   or install it:"
+echo "                   cmake --install $build --prefix ~/.local   (puts bin/qwr and share/qwr there)"
 exit "$status"

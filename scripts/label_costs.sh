@@ -4,7 +4,7 @@
 # Usage: scripts/label_costs.sh [QWR_BINARY] [DB] [ENV]
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-qwr=${1:-$root/build/harness/app/qwr}
+qwr=${1:-$root/build/bin/qwr}
 db=${2:-$(mktemp -d)/costs.sqlite}
 env=${3:-Hopper}
 run() { "$qwr" run --env "$env" --seed 0 --db "$db" --quiet "$@"; }

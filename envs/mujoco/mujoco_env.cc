@@ -5,30 +5,14 @@
 #include <filesystem>
 #include <utility>
 
+#include "core/data.h"
 #include "core/error.h"
 #include "core/serialize.h"
-
-#ifndef QWR_MUJOCO_MODELS_DIR
-#error "QWR_MUJOCO_MODELS_DIR must name the source tree's envs/mujoco/models"
-#endif
 
 namespace qwr::envs {
 
 std::string FindModelFile(std::string_view file) {
-  std::vector<std::string> dirs;
-  if (const char* env = std::getenv("QWR_MODELS_DIR"); env != nullptr && *env != '\0') {
-    dirs.emplace_back(env);
-  }
-  dirs.emplace_back(QWR_MUJOCO_MODELS_DIR);
-  std::string tried;
-  for (const std::string& dir : dirs) {
-    const std::filesystem::path path = std::filesystem::path(dir) / file;
-    std::error_code ec;
-    if (std::filesystem::is_regular_file(path, ec)) return path.string();
-    tried += (tried.empty() ? "" : ", ") + path.string();
-  }
-  throw core::RuntimeError("MuJoCo model '" + std::string(file) + "' not found; tried " + tried +
-                           " (set QWR_MODELS_DIR to the folder holding the models)");
+  return core::FindData("models/" + std::string(file));
 }
 
 MujocoEnv::MujocoEnv(EnvSpec spec, MujocoConfig config)

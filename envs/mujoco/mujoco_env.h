@@ -1,8 +1,8 @@
 // The base of the MuJoCo locomotion environments (Gym v4 semantics): model loading, frame skip,
 // seeded reset noise and exact mid-episode save/load of the simulator state.
 //
-// Models are MJCF files found at run time: first in $QWR_MODELS_DIR, then in the source tree's
-// envs/mujoco/models (baked in at compile time).
+// Models are MJCF files found at run time in the data folder's models/ (core/data.h:
+// $QWR_DATA_DIR, else share/qwr beside the binary).
 #ifndef QWR_ENVS_MUJOCO_MUJOCO_ENV_H_
 #define QWR_ENVS_MUJOCO_MUJOCO_ENV_H_
 
@@ -34,8 +34,8 @@ struct MujocoConfig {
   bool rne_post_constraint = false;  // fill cacc / cfrc_int / cfrc_ext after each step
 };
 
-// The directories searched for `file`, in order, and the first existing path; RuntimeError
-// naming every path tried when none exists.
+// models/`file` in the data folder (core::FindData); RuntimeError naming every path tried when
+// none exists.
 std::string FindModelFile(std::string_view file);
 
 class MujocoEnv : public Env {

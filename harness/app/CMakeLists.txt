@@ -1,3 +1,7 @@
 add_executable(qwr main.cc commands.cc commands_sweep.cc commands_report.cc)
 target_link_libraries(qwr PRIVATE qwr_harness qwr_db qwr_envs_all qwr_sweeps qwr_reports
                                   CLI11::CLI11)
+# one stable path for the binary, whatever the source layout: <build>/bin/qwr, beside
+# <build>/share/qwr (cmake/Data.cmake); installed as <prefix>/bin/qwr
+set_target_properties(qwr PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+install(TARGETS qwr RUNTIME DESTINATION bin)

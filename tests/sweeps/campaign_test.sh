@@ -125,6 +125,13 @@ printf 'intro\n<!-- table1:begin -->\nold\n<!-- table1:end -->\noutro\n' > "$QWR
 campaign start > "$tmp/start1.out" 2>&1 || fail "start failed: $(cat "$tmp/start1.out")"
 grep -q "a campaign is running in $QWR_CAMPAIGN_DIR" "$tmp/start1.out" || fail "start did not say it runs"
 ls "$QWR_CAMPAIGN_DIR"/bin/qwr-* > /dev/null || fail "no private copy of the binary"
+# the private copy carries its data (issue 24): it loads a MuJoCo model from its own folder
+for copy in "$QWR_CAMPAIGN_DIR"/bin/qwr-*; do
+  env -u QWR_DATA_DIR "$copy" envs Hopper > /dev/null 2> "$tmp/copy.err" ||
+    fail "the private copy $copy does not find its data: $(cat "$tmp/copy.err")"
+  [ -f "$(realpath "$copy" | xargs dirname)/../share/qwr/reference-results.csv" ] ||
+    fail "no reference results beside the private copy"
+done
 campaign start > "$tmp/start2.out" 2>&1 || fail "a second start failed"
 grep -q "a campaign is running in" "$tmp/start2.out" || fail "a second start did not report the first"
 [ "$(pgrep -fc "$QWR_CAMPAIGN_DIR/bin/campaign-" || true)" -le 1 ] || fail "two runners"

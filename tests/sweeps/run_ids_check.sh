@@ -2,7 +2,7 @@
 # The run ids of every cell of every sweep in sweeps/ are pinned in tests/sweeps/run_ids.txt: a
 # change to settings, presets or the run-id hash that moves one fails here. Changing one on
 # purpose means regenerating the list in the same commit:
-#   bash tests/sweeps/run_ids_check.sh build/harness/app/qwr . --write
+#   bash tests/sweeps/run_ids_check.sh build/bin/qwr . --write
 # Usage: run_ids_check.sh QWR_BINARY SOURCE_DIR [--write]
 set -euo pipefail
 qwr="$(realpath "${1:?usage: run_ids_check.sh QWR_BINARY SOURCE_DIR [--write]}")"

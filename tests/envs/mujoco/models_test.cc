@@ -12,6 +12,7 @@
 #include <string>
 
 #include "core/error.h"
+#include "core/serialize.h"
 #include "envs/mujoco/halfcheetah.h"
 #include "envs/mujoco/hopper.h"
 #include "envs/mujoco/humanoid.h"
@@ -326,33 +327,53 @@ class ScopedEnv {
   bool had_ = false;
 };
 
-TEST_CASE("Models are found in QWR_MODELS_DIR first, then in the source tree") {
-  const std::filesystem::path dir = std::filesystem::path(QWR_BINARY_DIR) / "mujoco_models_test";
-  std::filesystem::create_directories(dir);
+TEST_CASE("Models are found in the build's share/qwr, or in QWR_DATA_DIR alone when it is set") {
+  namespace fs = std::filesystem;
+  const fs::path build = QWR_BINARY_DIR;
   const std::string source_models = std::string(QWR_SOURCE_DIR) + "/envs/mujoco/models";
-  std::filesystem::copy_file(source_models + "/hopper.xml", dir / "hopper.xml",
-                             std::filesystem::copy_options::overwrite_existing);
+  // the build staged every model beside build/bin/qwr, as an install does
   {
-    ScopedEnv env("QWR_MODELS_DIR", dir.string());
-    CHECK(std::filesystem::equivalent(FindModelFile("hopper.xml"), dir / "hopper.xml"));
-    // not in QWR_MODELS_DIR: the baked-in source folder
-    CHECK(std::filesystem::equivalent(FindModelFile("walker2d.xml"),
-                                      source_models + "/walker2d.xml"));
+    ScopedEnv none("QWR_DATA_DIR", "");
+    CHECK(fs::equivalent(FindModelFile("hopper.xml"), build / "share/qwr/models/hopper.xml"));
+    CHECK(core::ReadFile(FindModelFile("walker2d.xml")) ==
+          core::ReadFile(source_models + "/walker2d.xml"));
+  }
+  const fs::path dir = build / "mujoco_models_test";
+  fs::create_directories(dir / "models");
+  fs::copy_file(source_models + "/walker2d.xml", dir / "models/walker2d.xml",
+                fs::copy_options::overwrite_existing);
+  {
+    ScopedEnv env("QWR_DATA_DIR", dir.string());
+    CHECK(fs::equivalent(FindModelFile("walker2d.xml"), dir / "models/walker2d.xml"));
     Walker2d walker;
     CHECK(walker.model()->nq == 9);
+    // the variable is the one place: no fallback to the build's folder
+    CHECK_THROWS_AS(FindModelFile("hopper.xml"), core::RuntimeError);
   }
-  std::filesystem::remove_all(dir);
+  fs::remove_all(dir);
 }
 
 TEST_CASE("A missing model fails with a RuntimeError naming every path tried") {
-  ScopedEnv env("QWR_MODELS_DIR", "/nonexistent-qwr-models");
+  {
+    ScopedEnv env("QWR_DATA_DIR", "/nonexistent-qwr-data");
+    try {
+      FindModelFile("no_such_model.xml");
+      FAIL("no error");
+    } catch (const core::RuntimeError& e) {
+      const std::string what = e.what();
+      CHECK(what.find("/nonexistent-qwr-data/models/no_such_model.xml") != std::string::npos);
+      CHECK(what.find("QWR_DATA_DIR") != std::string::npos);
+    }
+  }
+  ScopedEnv none("QWR_DATA_DIR", "");
   try {
     FindModelFile("no_such_model.xml");
     FAIL("no error");
   } catch (const core::RuntimeError& e) {
     const std::string what = e.what();
-    CHECK(what.find("/nonexistent-qwr-models/no_such_model.xml") != std::string::npos);
-    CHECK(what.find("envs/mujoco/models/no_such_model.xml") != std::string::npos);
+    CHECK(what.find(std::string(QWR_BINARY_DIR) + "/share/qwr/models/no_such_model.xml") !=
+          std::string::npos);
+    CHECK(what.find("cmake --install") != std::string::npos);
   }
 }
 

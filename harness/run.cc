@@ -25,6 +25,7 @@
 #include "core/strings.h"
 #include "db/store.h"
 #include "envs/registry.h"
+#include "harness/checkpoint.h"
 #include "harness/cost.h"
 #include "harness/experiment.h"
 #include "harness/progress.h"
@@ -32,15 +33,6 @@
 
 namespace qwr::harness {
 namespace {
-
-constexpr std::string_view kCheckpointMagic = "qwr-checkpoint";
-// 2: the results version follows the code version
-// 3: the GEMM backend follows the run's wall and CPU seconds
-// 4: the payload is length-prefixed and carries a checksum; it holds the GEMM backend and the
-//    iterations a restart has trained but not yet stored (formats 2 and 3 are still read)
-// 5: the run's results versions per component (core::ResultsVersions::Text) instead of the one
-//    results version (format 4 is still read: its number stands for every component)
-constexpr uint64_t kCheckpointFormat = 5;
 
 std::string Host() { return core::CollectProvenance().host; }
 
@@ -65,177 +57,6 @@ std::string CheckpointIn(const std::string& dir, const std::string& run_id) {
 
 std::string DefaultCheckpoint(const RunOptions& options, const std::string& run_id) {
   return CheckpointIn(options.db_path + ".checkpoints", run_id);
-}
-
-// Iterations a restart has trained while the rows of the attempt it replaces stay stored; they
-// replace those rows once the restart reaches `replace_at` env steps. Not staging: replace_at 0.
-struct Staged {
-  int64_t replace_at = 0;
-  std::vector<db::IterationRecord> records;
-};
-
-void WriteStaged(core::Writer& out, const Staged& staged) {
-  out.Tag("staged");
-  out.I64(staged.replace_at);
-  out.U64(staged.records.size());
-  for (const db::IterationRecord& r : staged.records) {
-    out.I64(r.iteration);
-    out.I64(r.env_steps);
-    out.F64(r.wall_seconds);
-    out.F64(r.cpu_seconds);
-    out.U8(r.eval.has_value());
-    if (r.eval) {
-      out.F64(r.eval->mean_return);
-      out.F64(r.eval->std_return);
-      out.I64(r.eval->episodes);
-      out.F64(r.eval->wall_seconds);
-    }
-    out.U64(r.stats.size());
-    for (const db::Stat& st : r.stats) {
-      out.Str(st.key);
-      out.F64(st.value);
-    }
-    out.U64(r.episodes.size());
-    for (const db::EpisodeSummary& e : r.episodes) {
-      out.I64(e.episode);
-      out.I64(e.env_steps);
-      out.F64(e.episode_return);
-      out.I64(e.length);
-    }
-    out.Str(r.checkpoint_path);
-  }
-}
-
-Staged ReadStaged(core::Reader& in) {
-  in.Tag("staged");
-  Staged staged;
-  staged.replace_at = in.I64();
-  const uint64_t n = in.U64();
-  for (uint64_t i = 0; i < n; ++i) {
-    db::IterationRecord r;
-    r.iteration = in.I64();
-    r.env_steps = in.I64();
-    r.wall_seconds = in.F64();
-    r.cpu_seconds = in.F64();
-    if (in.U8() != 0) {
-      db::EvalSummary e;
-      e.mean_return = in.F64();
-      e.std_return = in.F64();
-      e.episodes = in.I64();
-      e.wall_seconds = in.F64();
-      r.eval = e;
-    }
-    const uint64_t n_stats = in.U64();
-    for (uint64_t k = 0; k < n_stats; ++k) {
-      db::Stat st;
-      st.key = in.Str();
-      st.value = in.F64();
-      r.stats.push_back(std::move(st));
-    }
-    const uint64_t n_episodes = in.U64();
-    for (uint64_t k = 0; k < n_episodes; ++k) {
-      db::EpisodeSummary e;
-      e.episode = in.I64();
-      e.env_steps = in.I64();
-      e.episode_return = in.F64();
-      e.length = in.I64();
-      r.episodes.push_back(e);
-    }
-    r.checkpoint_path = in.Str();
-    staged.records.push_back(std::move(r));
-  }
-  return staged;
-}
-
-// The checkpoint: magic and format, a checksum of the payload, then the payload: the run it
-// belongs to, the version that wrote it, the run's totals, the staged iterations of a restart
-// and the whole experiment state.
-void WriteCheckpoint(const std::string& path, const std::string& run_id,
-                     const core::ResultsVersions& versions, const Experiment& experiment,
-                     double wall, double cpu, const Staged& staged) {
-  core::Writer payload;
-  payload.Str(run_id);
-  payload.Str(core::VersionString());
-  payload.Str(versions.Text());
-  payload.F64(wall);
-  payload.F64(cpu);
-  payload.Str(nn::GemmBackendString());
-  WriteStaged(payload, staged);
-  experiment.Save(payload);
-  core::Writer out;
-  out.Tag(kCheckpointMagic);
-  out.U64(kCheckpointFormat);
-  out.U64(core::Hash64(payload.bytes()));
-  out.Str(payload.bytes());
-  core::WriteFileAtomic(path, out.bytes());
-}
-
-// What follows the format in a checkpoint of format 4 (inside the checksummed payload), 3 or 2
-// (directly, without staged iterations; 2 also without the backend), read into `experiment`.
-Staged ReadBody(core::Reader& in, const std::string& run_id, uint64_t format,
-                const core::ResultsVersions& current, Experiment& experiment, double& wall,
-                double& cpu) {
-  const std::string id = in.Str();
-  if (id != run_id) in.Fail("checkpoint of run " + id + ", not of run " + run_id);
-  // any binary of the same results versions (of the run's components) may resume: the code
-  // version is informational
-  const std::string version = in.Str();
-  const core::ResultsVersions stored = core::StoredResultsVersions(
-      format >= 5 ? in.Str() : std::to_string(in.I64()), current.algo, current.suite);
-  if (const std::string stale = core::StaleComponents(stored, current); !stale.empty()) {
-    in.Fail(
-        fmt::format("checkpoint written under results versions {} (by qwr {}), this binary "
-                    "computes {} for this run: {}; a run is resumed only under its own results "
-                    "versions: use the binary that started it, or `qwr sweep --rerun-stale` "
-                    "(which archives the stale results and trains the run again)",
-                    stored.unreadable.empty() ? stored.Text() : stored.unreadable, version,
-                    current.Text(), stale));
-  }
-  wall = in.F64();
-  cpu = in.F64();
-  // the same bits need the same matrix-product kernels: resume only under the backend (name,
-  // version, kernel ISA, threads) that wrote the checkpoint
-  const std::string backend = format == 2 ? std::string(kLegacyGemmBackend) : in.Str();
-  if (backend != nn::GemmBackendString()) {
-    in.Fail(
-        fmt::format("checkpoint computed with GEMM backend '{}', this binary uses '{}'; a "
-                    "run is resumed only under the backend that started it: use a build "
-                    "with that backend (-DQWR_PORTABLE=ON is Eigen) on a CPU with the same "
-                    "kernels",
-                    backend, nn::GemmBackendString()));
-  }
-  Staged staged = format >= 4 ? ReadStaged(in) : Staged{};
-  experiment.Load(in);
-  if (!in.AtEnd()) in.Fail("trailing bytes after the experiment state");
-  return staged;
-}
-
-// Loads a checkpoint into `experiment`; RuntimeError if it is damaged or belongs to another run,
-// format or results version.
-Staged ReadCheckpoint(const std::string& path, const std::string& run_id,
-                      const core::ResultsVersions& current, Experiment& experiment, double& wall,
-                      double& cpu) {
-  const std::string bytes = core::ReadFile(path);
-  {
-    // formats 2 and 3 had no checksum: still read, so that runs in progress resume
-    core::Reader in(bytes, "checkpoint " + path);
-    bool ours = true;
-    try {
-      in.Tag(kCheckpointMagic);
-    } catch (const core::RuntimeError&) {
-      ours = false;
-    }
-    if (ours) {
-      const uint64_t format = in.U64();
-      if (format == 2 || format == 3) {
-        return ReadBody(in, run_id, format, current, experiment, wall, cpu);
-      }
-    }
-  }
-  uint64_t format = 0;
-  const std::string payload = CheckpointPayload(bytes, path, &format);
-  core::Reader in(payload, "checkpoint " + path);
-  return ReadBody(in, run_id, format, current, experiment, wall, cpu);
 }
 
 // Keeps the lease fresh from a thread of its own (with its own connection) while a long
@@ -353,40 +174,547 @@ std::string StartText(const ResolvedRun& r, const std::string& db_path,
       left == 1 ? "" : "s", cost.seconds_per_iteration, cost.source);
 }
 
-}  // namespace
+// The run as this trainer opens it: its stored row, and whether its results are stale.
+struct OpenedRun {
+  db::RunRecord stored;
+  std::string stale;              // why its stored results are stale; "" when they are not
+  int64_t stored_iterations = 0;  // its iteration rows
+  bool has_rows = false;          // rows or a count of stored iterations
+  bool was_done = false;          // finished before this trainer opened it
+};
 
-std::string CheckpointPayload(std::string_view bytes, const std::string& source,
-                              uint64_t* format_out) {
-  core::Reader in(bytes, "checkpoint " + source);
-  try {
-    in.Tag(kCheckpointMagic);
-  } catch (const core::RuntimeError&) {
-    throw core::RuntimeError(source + " is not a qwr checkpoint");
+// Stores the run's row and decides, before any lease, whether there is anything to train:
+// nullopt when the run is done. UsageError for stale results without --rerun-stale and for a
+// restart that would end before the stored results.
+std::optional<OpenedRun> OpenRun(db::Store& store, const RunOptions& options,
+                                 const ResolvedRun& r) {
+  db::RunRecord record;
+  record.run_id = r.run_id;
+  record.algo = r.algo;
+  record.preset = r.preset;
+  record.label = r.label;
+  record.env = r.env;
+  record.suite = r.suite;
+  record.seed = r.seed;
+  record.settings = r.settings;
+  record.budget_steps = r.budget_steps;
+  if (!options.sweep.empty()) record.sweep = options.sweep;
+  OpenedRun run;
+  run.stored = store.UpsertRun(record);
+  // results stored under other results versions of the run's components are stale: not done,
+  // not resumed; --rerun-stale archives them and trains the run again
+  run.stale = StaleResults(run.stored);
+  if (run.stale.empty() && run.stored.status == db::RunStatus::kDone &&
+      run.stored.env_steps >= r.budget_steps && !options.restart) {
+    if (!options.quiet) {
+      std::fprintf(stderr, "run %s is done (%lld env steps); nothing to do\n", r.run_id.c_str(),
+                   static_cast<long long>(run.stored.env_steps));
+    }
+    return std::nullopt;
   }
-  const uint64_t format = in.U64();
-  if (format != kCheckpointFormat && format != 4) {
-    // format 1 predates the results version: its runs computed results version 1
-    in.Fail(fmt::format("checkpoint format {} is not this build's format {} (or 4){}", format,
-                        kCheckpointFormat,
-                        format == 1 ? " (it was written under results version 1, which this "
-                                      "binary does not compute; a run is resumed only under its "
-                                      "own results versions)"
-                                    : ""));
+  if (!run.stale.empty() && !options.rerun_stale) {
+    throw core::UsageError(fmt::format(
+        "run {} holds results of other results versions ({}); nothing was changed. Pass "
+        "--rerun-stale to move them to the archive tables (reports show them apart) and train "
+        "the run again",
+        r.run_id, run.stale));
   }
-  if (format_out != nullptr) *format_out = format;
-  const uint64_t checksum = in.U64();
-  std::string payload = in.Str();
-  if (!in.AtEnd()) in.Fail("trailing bytes after the checkpoint payload");
-  if (core::Hash64(payload) != checksum) {
-    in.Fail(fmt::format(
-        "checksum mismatch (stored {}, computed {}): the file is damaged; it is refused so that "
-        "the run stays reproducible",
-        core::Hex64(checksum), core::Hex64(core::Hash64(payload))));
+  run.stored_iterations = static_cast<int64_t>(store.Iterations(r.run_id).size());
+  run.has_rows = run.stored_iterations > 0 || run.stored.iterations > 0;
+  run.was_done = run.stored.status == db::RunStatus::kDone;
+  if (options.restart && run.has_rows && r.budget_steps < run.stored.env_steps) {
+    throw core::UsageError(fmt::format(
+        "--restart with --steps {} would end before the {} env steps run {} has stored, and so "
+        "drop stored results; pass --steps {} or more",
+        r.budget_steps, run.stored.env_steps, r.run_id, run.stored.env_steps));
   }
-  return payload;
+  return run;
 }
 
-ResolvedRun ResolveRun(const RunOptions& options) {
+// One trainer per run: the lease is taken on construction (core::BusyError while another live
+// process holds it), kept fresh by a heartbeat thread and released on destruction.
+class RunLease {
+ public:
+  RunLease(db::Store& store, const RunOptions& options, const std::string& run_id)
+      : host_(Host()),
+        pid_(::getpid()),
+        result_(Acquire(store, options, run_id, host_, pid_)),
+        guard_{store, run_id, host_, pid_},
+        heartbeat_(options.db_path, run_id, host_, pid_,
+                   /*period_seconds=*/std::max(0.5, options.stale_lease_seconds / 6)) {}
+
+  const std::string& host() const { return host_; }
+  int64_t pid() const { return pid_; }
+  const db::LeaseResult& result() const { return result_; }
+  // another trainer took the lease over
+  bool lost() const { return heartbeat_.lost(); }
+
+ private:
+  static db::LeaseResult Acquire(db::Store& store, const RunOptions& options,
+                                 const std::string& run_id, const std::string& host, int64_t pid) {
+    db::LeaseResult lease = store.AcquireLease(run_id, host, pid, options.stale_lease_seconds);
+    if (!lease.acquired) {
+      throw core::BusyError(fmt::format(
+          "run {} is being trained by {}; not starting a second trainer", run_id, lease.holder));
+    }
+    return lease;
+  }
+  struct Guard {
+    db::Store& store;
+    std::string run_id, host;
+    int64_t pid;
+    ~Guard() {
+      try {
+        store.ReleaseLease(run_id, host, pid);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "cannot release the lease of run %s: %s\n", run_id.c_str(), e.what());
+      }
+    }
+  };
+
+  std::string host_;
+  int64_t pid_;
+  db::LeaseResult result_;
+  // released after the heartbeat thread has stopped (members end in reverse order)
+  Guard guard_;
+  HeartbeatThread heartbeat_;
+};
+
+// Where a run's checkpoint is written and where it may be read from.
+struct CheckpointFiles {
+  std::string written_to;               // where this trainer writes it
+  std::vector<std::string> candidates;  // where it may be: written_to first
+  std::string read_from;                // the first candidate that is a file; "" for none
+};
+
+// The folder given, else where the run last wrote it (the runs table keeps the path: a merged
+// database, another working directory), else the default folder; the folder is created and
+// this host's dead writers' temporary files (a kill during a checkpoint write) are removed.
+CheckpointFiles LocateCheckpoint(const RunOptions& options, const std::string& run_id,
+                                 const db::RunRecord& stored) {
+  CheckpointFiles files;
+  files.written_to = options.checkpoint_dir.empty()
+                         ? (stored.checkpoint_path.empty() ? DefaultCheckpoint(options, run_id)
+                                                           : stored.checkpoint_path)
+                         : CheckpointIn(options.checkpoint_dir, run_id);
+  files.candidates = {files.written_to};
+  for (const std::string& c : {stored.checkpoint_path, DefaultCheckpoint(options, run_id)}) {
+    if (!c.empty() &&
+        std::find(files.candidates.begin(), files.candidates.end(), c) == files.candidates.end()) {
+      files.candidates.push_back(c);
+    }
+  }
+  for (const std::string& c : files.candidates) {
+    if (std::filesystem::is_regular_file(c)) {
+      files.read_from = c;
+      break;
+    }
+  }
+  std::error_code ec;
+  std::filesystem::create_directories(std::filesystem::path(files.written_to).parent_path(), ec);
+  if (ec) {
+    throw core::RuntimeError(fmt::format("cannot create the checkpoint folder of {}: {}",
+                                         files.written_to, ec.message()));
+  }
+  for (const std::string& c : files.candidates) core::RemoveStaleTemps(c);
+  return files;
+}
+
+// A stale run, under this trainer's lease: its checkpoints are renamed aside (they cannot be
+// resumed), then its rows are moved to the archive tables in one transaction; a crash between
+// the two leaves it stale, and the next --rerun-stale archives it then.
+void ArchiveStale(db::Store& store, const RunOptions& options, const std::string& run_id,
+                  OpenedRun& run, CheckpointFiles& files) {
+  const std::string archive =
+      core::StoredResultsVersions(core::ProvenanceField(run.stored.provenance, "results_version"),
+                                  run.stored.algo, run.stored.suite)
+          .Text();
+  for (const std::string& c : files.candidates) {
+    if (!std::filesystem::is_regular_file(c)) continue;
+    std::error_code ec;
+    std::filesystem::rename(c, c + ".stale", ec);
+    if (ec) {
+      throw core::RuntimeError(
+          fmt::format("cannot move the stale checkpoint {} aside: {}", c, ec.message()));
+    }
+  }
+  files.read_from.clear();
+  const std::string name = store.ArchiveRun(run_id, archive);
+  if (!options.quiet) {
+    std::fprintf(stderr, "run %s: stale results (%s) archived as '%s'; training it again\n",
+                 run_id.c_str(), run.stale.c_str(), name.c_str());
+  }
+  run.stored = *store.GetRun(run_id);
+  run.stored_iterations = 0;
+  run.has_rows = false;
+  run.was_done = run.stored.status == db::RunStatus::kDone;
+}
+
+// Without a checkpoint, only the rows of a first iteration may be redone: they are what a kill
+// between recording it and writing its checkpoint leaves, and the fresh state they are redone
+// from needs no file. UsageError otherwise (without --restart).
+void RequireCheckpoint(const RunOptions& options, const std::string& run_id, const OpenedRun& run,
+                       const CheckpointFiles& files) {
+  const int64_t stored_last = std::max(run.stored_iterations, run.stored.iterations);
+  if (options.restart || !files.read_from.empty() || stored_last <= 1) return;
+  std::string where;
+  for (const std::string& c : files.candidates) where += (where.empty() ? "" : " nor at ") + c;
+  throw core::UsageError(fmt::format(
+      "run {} has {} stored iterations ({} env steps) but its checkpoint is not at {}; "
+      "nothing was changed. If the checkpoint was moved, pass --checkpoint-dir with the folder "
+      "that holds {}.ckpt; to train the run again from scratch pass --restart (the stored "
+      "results stay, and reports show them, until the new attempt reaches {} env steps; then "
+      "they are replaced in one transaction)",
+      run_id, stored_last, run.stored.env_steps, where, run_id, run.stored.env_steps));
+}
+
+// What training starts from: the experiment (restored or fresh) and the checkpoint's totals.
+struct StartState {
+  std::unique_ptr<Experiment> experiment;
+  CheckpointTotals totals;
+  core::ResultsVersions versions;  // this binary's, of the run's components
+  bool staging() const { return totals.staged.replace_at > 0; }
+};
+
+// Restores the run from its checkpoint, or (--restart) starts it from scratch unless a restart
+// in progress is continued. A refused checkpoint changes nothing stored but the status of a run
+// that was not done, which is marked failed.
+StartState RestoreOrRestart(db::Store& store, const RunOptions& options, const ResolvedRun& r,
+                            const OpenedRun& run, const std::string& read_from) {
+  const algorithms::AlgoConfig config{r.algo, r.preset, r.env, r.suite, r.settings, 0};
+  StartState start;
+  start.versions = core::CurrentResultsVersions(r.algo, r.suite);
+  try {
+    start.experiment = BuildExperiment(config, r.seed, r.budget_steps, options.eval_episodes);
+    if (options.restart) {
+      // a restart in progress is continued; any other checkpoint (or a damaged one) is set aside
+      try {
+        if (!read_from.empty()) {
+          start.totals = ReadCheckpoint(read_from, r.run_id, start.versions, *start.experiment);
+        }
+      } catch (const core::RuntimeError& e) {
+        std::fprintf(stderr, "--restart: not resuming from %s: %s\n", read_from.c_str(), e.what());
+      }
+      if (!start.staging()) {
+        start.experiment = BuildExperiment(config, r.seed, r.budget_steps, options.eval_episodes);
+        start.totals = CheckpointTotals{};
+        if (run.has_rows)
+          start.totals.staged.replace_at = std::max<int64_t>(run.stored.env_steps, 1);
+      }
+    } else if (!read_from.empty()) {
+      start.totals = ReadCheckpoint(read_from, r.run_id, start.versions, *start.experiment);
+    }
+  } catch (const std::exception& e) {
+    if (!run.was_done) {
+      store.SetStatus(r.run_id, db::RunStatus::kFailed, std::string("cannot resume: ") + e.what());
+    }
+    throw;
+  }
+  return start;
+}
+
+// The run's row as training starts: its budget (set here once), provenance and status; rows
+// recorded after the checkpoint (a kill between record and checkpoint) are redone from it (it
+// was read and verified), while a restart keeps the rows it replaces.
+void MarkStarted(db::Store& store, const ResolvedRun& r, const OpenedRun& run,
+                 const RunLease& lease, const StartState& start) {
+  if (r.budget_steps != run.stored.budget_steps) store.SetBudget(r.run_id, r.budget_steps);
+  store.SetProvenance(r.run_id, ProvenanceText(start.versions));
+  // a finished run whose restart has not caught up yet stays what reports show
+  if (start.staging() && run.was_done) {
+    store.SetStatus(r.run_id, db::RunStatus::kDone,
+                    fmt::format("restart in progress (host {} pid {}); these results stay until it "
+                                "reaches {} env steps",
+                                lease.host(), lease.pid(), start.totals.staged.replace_at));
+  } else {
+    store.SetStatus(
+        r.run_id, db::RunStatus::kRunning,
+        lease.result().took_over ? "took over the lease of " + lease.result().holder : "");
+  }
+  if (!start.staging()) store.DeleteAfterIteration(r.run_id, start.experiment->iteration());
+}
+
+// The start line, and where the run continues from.
+std::string ContinueText(const RunOptions& options, const ResolvedRun& r, const OpenedRun& run,
+                         const CheckpointFiles& files, const StartState& start) {
+  const int64_t iterations = IterationsFor(r.settings, r.budget_steps);
+  const int64_t at = start.experiment->iteration();
+  const int64_t replace_at = start.totals.staged.replace_at;
+  std::string text = StartText(r, options.db_path, files.written_to, at);
+  if (start.staging() && at > 0) {
+    text += fmt::format(
+        "  continuing the restart from iteration {} of {} (checkpoint {}); the stored results "
+        "stay until it reaches {} env steps\n",
+        at, iterations, files.read_from, replace_at);
+  } else if (start.staging()) {
+    text += fmt::format(
+        "  restarting from scratch; the stored results stay until it reaches {} env steps\n",
+        replace_at);
+  } else if (at > 0) {
+    if (run.was_done && r.budget_steps > run.stored.env_steps) {
+      text += fmt::format("  extending from {} to {} env steps\n", run.stored.env_steps,
+                          r.budget_steps);
+    }
+    text += fmt::format("  resuming from iteration {} of {} (checkpoint {})\n", at, iterations,
+                        core::TerminalSafe(files.read_from));
+  } else {
+    text += "  starting from iteration 0\n";
+  }
+  return text;
+}
+
+// How a training that did not reach its budget ends.
+struct Stop {
+  db::RunStatus status = db::RunStatus::kInterrupted;  // kDiverged, kInterrupted or kFailed
+  std::string message;  // its status text, and what the line on stderr says
+  // the status text of a restart while it has not caught up: a finished run stays done
+  std::string restart_text;
+  // a divergence: a restart stores restart_text even when the run was not done
+  bool restart_text_always = false;
+  // why an extension of a finished run stopped short (it stays finished, at its old budget)
+  std::string extension_why;
+  int exit_code = core::kExitInterrupted;
+};
+
+// The iterations of one training, from the first after its start state to its outcome.
+class Training {
+ public:
+  Training(db::Store& store, const RunOptions& options, const ResolvedRun& r, const OpenedRun& run,
+           const RunLease& lease, const CheckpointFiles& files, StartState start)
+      : store_(store),
+        options_(options),
+        r_(r),
+        run_(run),
+        lease_(lease),
+        files_(files),
+        start_(std::move(start)),
+        iterations_(IterationsFor(r.settings, r.budget_steps)),
+        first_iteration_(start_.experiment->iteration()),
+        first_steps_(start_.experiment->env_steps()),
+        name_(core::TerminalSafe(fmt::format("{} {} seed {}", r.label, r.env, r.seed))),
+        // the deadline's prediction of the next iteration's wall time: the last one's, at first
+        // the stored mean
+        iteration_seconds_(
+            run.stored.iterations > 0 ? run.stored.wall_seconds / run.stored.iterations : 0) {}
+
+  // Trains to the budget or to a stop, sets the outcome once and returns the exit code;
+  // rethrows what failed the run after its status is stored.
+  int Run() {
+    std::optional<Stop> stop;
+    std::exception_ptr failure;
+    bool lease_lost = false;
+    std::string lost_why;
+    try {
+      stop = Loop();
+    } catch (const DeadlineReached& e) {
+      stop = Stop{
+          db::RunStatus::kInterrupted,
+          e.what(),
+          std::string("restart ") + e.what() + "; the stored results are kept until it catches up",
+          false,
+          e.what(),
+          core::kExitInterrupted};
+    } catch (const db::LeaseLost& e) {
+      lease_lost = true;
+      lost_why = fmt::format(" ({})", e.what());
+    } catch (const core::Interrupted&) {
+      lease_lost = lease_.lost();
+      const std::string message =
+          fmt::format("interrupted by signal {} after iteration {}; resumable", core::StopSignal(),
+                      start_.experiment->iteration());
+      stop = Stop{db::RunStatus::kInterrupted,
+                  message,
+                  "restart " + message +
+                      "; run again to continue it; the stored results are kept until it "
+                      "catches up",
+                  false,
+                  message,
+                  core::kExitInterrupted};
+    } catch (const std::exception& e) {
+      failure = std::current_exception();
+      stop = Stop{db::RunStatus::kFailed,
+                  e.what(),
+                  std::string("restart failed: ") + e.what() + "; the stored results are kept",
+                  false,
+                  std::string("failed: ") + e.what(),
+                  core::kExitRuntime};
+    }
+    // a divergence ends the progress line with its own line break
+    if (!stop || stop->status != db::RunStatus::kDiverged) progress_.Finish();
+    if (lease_lost) {
+      // the run is another trainer's now: its status, rows and checkpoint are left to it
+      std::fprintf(stderr,
+                   "run %s stopped: another trainer took its lease over%s; nothing more is written "
+                   "by this process\n",
+                   r_.run_id.c_str(), lost_why.c_str());
+      return core::kExitInterrupted;
+    }
+    if (!stop) return Finished();
+    SetOutcome(*stop);
+    if (failure) std::rethrow_exception(failure);
+    std::fprintf(stderr, "%srun %s %s\n", stop->status == db::RunStatus::kDiverged ? "\n" : "",
+                 r_.run_id.c_str(), stop->message.c_str());
+    return stop->exit_code;
+  }
+
+ private:
+  // the iterations until the budget (nullopt) or a divergence; the other stops are thrown
+  std::optional<Stop> Loop() {
+    Experiment& experiment = *start_.experiment;
+    while (!experiment.Done()) {
+      const double iteration_start = options_.stop_at ? core::WallClock() : 0;
+      if (options_.stop_at && iteration_start + iteration_seconds_ > *options_.stop_at) {
+        throw DeadlineReached(fmt::format(
+            "stopped at the deadline after iteration {} (the next would end at {:.0f} s past it); "
+            "resumable",
+            experiment.iteration(), iteration_start + iteration_seconds_ - *options_.stop_at));
+      }
+      const IterationResult result = experiment.RunIteration();
+      if (lease_.lost()) throw db::LeaseLost("the lease was taken over");
+      if (const std::string bad = NonFinite(result.stats, experiment.agent()); !bad.empty()) {
+        const std::string message =
+            fmt::format("diverged at iteration {}: {}", result.iteration + 1, bad);
+        return Stop{db::RunStatus::kDiverged,
+                    message,
+                    "restart " + message + "; the stored results are kept",
+                    /*restart_text_always=*/true,
+                    message,
+                    core::kExitDiverged};
+      }
+      RecordIteration(result);
+      last_eval_ = result.eval.mean_return;
+      if (!options_.quiet) progress_.Line(FormatIterationLine(LineOf(result)));
+      if (options_.stop_at) iteration_seconds_ = core::WallClock() - iteration_start;
+      core::ThrowIfStopRequested();
+    }
+    return std::nullopt;
+  }
+
+  // Records the iteration, then checkpoints it: a kill in between redoes this iteration from
+  // the previous checkpoint and DeleteAfterIteration drops its rows first.
+  void RecordIteration(const IterationResult& result) {
+    const double wall =
+        wall_start_ +
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start_).count();
+    const double cpu = cpu_at_start_ + core::ProcessCpuSeconds() - cpu_start_;
+    db::IterationRecord rec;
+    rec.iteration = result.iteration + 1;
+    rec.env_steps = result.env_steps;
+    rec.wall_seconds = wall;
+    rec.cpu_seconds = cpu;
+    rec.eval = db::EvalSummary{result.eval.mean_return, result.eval.std_return,
+                               result.eval.episodes, wall};
+    for (const auto& [key, value] : result.stats) rec.stats.push_back({key, value});
+    for (const auto& e : result.episodes) {
+      rec.episodes.push_back({e.index, e.end_env_steps, e.ret, e.length});
+    }
+    rec.checkpoint_path = files_.written_to;
+    rec.lease_host = lease_.host();
+    rec.lease_pid = lease_.pid();
+    Staged& staged = start_.totals.staged;
+    if (staged.replace_at > 0) {
+      // a restart: held back (in the checkpoint) until it reaches the stored env steps, then
+      // the stored rows are replaced by it in one transaction
+      staged.records.push_back(std::move(rec));
+      if (staged.records.back().env_steps >= staged.replace_at || start_.experiment->Done()) {
+        store_.ReplaceIterations(r_.run_id, staged.records);
+        staged = Staged{};
+        store_.SetStatus(r_.run_id, db::RunStatus::kRunning, "restarted");
+      } else if (!store_.Heartbeat(r_.run_id, lease_.host(), lease_.pid())) {
+        throw db::LeaseLost("the lease was taken over");
+      }
+    } else {
+      store_.RecordIteration(r_.run_id, rec);
+    }
+    start_.totals.wall_seconds = wall;
+    start_.totals.cpu_seconds = cpu;
+    WriteCheckpoint(files_.written_to, r_.run_id, start_.versions, *start_.experiment,
+                    start_.totals);
+  }
+
+  // the progress line of an iteration, with the rates of this process's iterations
+  IterationLine LineOf(const IterationResult& result) const {
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start_).count();
+    const int64_t trained = result.iteration + 1 - first_iteration_;
+    IterationLine line;
+    line.name = name_;
+    line.iteration = result.iteration + 1;
+    line.iterations = std::max(iterations_, line.iteration);
+    line.env_steps = result.env_steps;
+    line.budget_steps = r_.budget_steps;
+    line.elapsed_seconds = elapsed;
+    line.eta_seconds = start_.experiment->Done() ? 0
+                       : trained > 0             ? elapsed / static_cast<double>(trained) *
+                                           static_cast<double>(line.iterations - line.iteration)
+                                     : NAN;
+    line.eval_return = last_eval_;
+    if (!result.episodes.empty()) {
+      double sum = 0;
+      for (const auto& e : result.episodes) sum += e.ret;
+      line.train_return = sum / static_cast<double>(result.episodes.size());
+    }
+    line.critic_loss = CriticLoss(result.stats);
+    line.steps_per_second =
+        elapsed > 0 ? static_cast<double>(result.env_steps - first_steps_) / elapsed : 0;
+    return line;
+  }
+
+  // The one place a stopped training stores its status: a restart of a finished run leaves it
+  // done until the restart catches up, and an extension of a finished run that stops short
+  // leaves it finished at its old budget.
+  void SetOutcome(const Stop& stop) {
+    const bool staging = start_.staging();
+    if (staging && (run_.was_done || stop.restart_text_always)) {
+      store_.SetStatus(r_.run_id, run_.was_done ? db::RunStatus::kDone : stop.status,
+                       stop.restart_text);
+    } else if (run_.was_done && !options_.restart) {
+      store_.SetBudget(r_.run_id, run_.stored.budget_steps);
+      store_.SetStatus(r_.run_id, db::RunStatus::kDone,
+                       fmt::format("extension to {} env steps {}; run again with --steps {} to "
+                                   "continue it",
+                                   r_.budget_steps, stop.extension_why, r_.budget_steps));
+    } else {
+      store_.SetStatus(r_.run_id, stop.status, stop.message);
+    }
+  }
+
+  // the budget is reached
+  int Finished() {
+    store_.SetStatus(r_.run_id, db::RunStatus::kDone);
+    if (!options_.quiet) {
+      std::fprintf(stderr, "run %s done: %s, %lld env steps, last eval %.2f\n", r_.run_id.c_str(),
+                   name_.c_str(), static_cast<long long>(start_.experiment->env_steps()),
+                   last_eval_);
+    }
+    return core::kExitOk;
+  }
+
+  db::Store& store_;
+  const RunOptions& options_;
+  const ResolvedRun& r_;
+  const OpenedRun& run_;
+  const RunLease& lease_;
+  const CheckpointFiles& files_;
+  StartState start_;
+  // the run's wall and CPU seconds at its checkpoint
+  const double wall_start_ = start_.totals.wall_seconds;
+  const double cpu_at_start_ = start_.totals.cpu_seconds;
+  const int64_t iterations_;
+  const int64_t first_iteration_;
+  const int64_t first_steps_;
+  const std::string name_;
+  double iteration_seconds_;
+  double last_eval_ = NAN;
+  Progress progress_{stderr};
+  const std::chrono::steady_clock::time_point clock_start_ = std::chrono::steady_clock::now();
+  const double cpu_start_ = core::ProcessCpuSeconds();
+};
+
+}  // namespace
+
+// The one check of a run's options (the CLI's flags and the library's callers alike).
+void CheckRunOptions(const RunOptions& options) {
   if (options.eval_episodes < 1) {
     throw core::UsageError(fmt::format(
         "--eval-episodes must be a positive number of episodes, got {}", options.eval_episodes));
@@ -395,16 +723,26 @@ ResolvedRun ResolveRun(const RunOptions& options) {
     throw core::UsageError(
         fmt::format("--stale-lease-seconds must be positive, got {}", options.stale_lease_seconds));
   }
-  if (options.db_path.empty()) throw core::UsageError("--db must name a database file");
+  if (options.db_path.empty()) throw core::UsageError("--db must name a database file, got ''");
+  if (options.budget_steps && *options.budget_steps <= 0) {
+    throw core::UsageError(fmt::format("--steps must be a positive number of env steps, got {}",
+                                       *options.budget_steps));
+  }
+}
+
+ResolvedRun ResolveRun(const RunOptions& options) {
+  CheckRunOptions(options);
   const auto env = envs::MakeEnv(options.env);
   const algorithms::AlgoConfig config = algorithms::Resolve(
       options.algo, options.preset, options.env, env->spec().suite, options.overrides);
   // refused before anything is stored
   algorithms::CheckActionSpace(options.algo, options.env, env->spec().action);
+  // a given budget is checked above; a preset's here
   const int64_t budget = options.budget_steps.value_or(config.default_budget);
   if (budget <= 0) {
     throw core::UsageError(
-        fmt::format("--steps must be a positive number of env steps, got {}", budget));
+        fmt::format("preset {} of {} has no positive budget (got {}); pass --steps", options.preset,
+                    options.algo, budget));
   }
   ResolvedRun r;
   r.run_id = core::RunId(options.algo, config.settings, options.env, options.seed);
@@ -430,393 +768,26 @@ int TrainRun(const RunOptions& options) {
                  r.run_id.c_str(), core::StopSignal());
     return core::kExitInterrupted;
   }
+  // open the run and its lease
   db::Store store = db::Store::Open(options.db_path);
-
-  db::RunRecord record;
-  record.run_id = r.run_id;
-  record.algo = r.algo;
-  record.preset = r.preset;
-  record.label = r.label;
-  record.env = r.env;
-  record.suite = r.suite;
-  record.seed = r.seed;
-  record.settings = r.settings;
-  record.budget_steps = r.budget_steps;
-  if (!options.sweep.empty()) record.sweep = options.sweep;
-  db::RunRecord stored = store.UpsertRun(record);
-  // results stored under other results versions of the run's components are stale: not done,
-  // not resumed; --rerun-stale archives them and trains the run again
-  const std::string stale = StaleResults(stored);
-  if (stale.empty() && stored.status == db::RunStatus::kDone &&
-      stored.env_steps >= r.budget_steps && !options.restart) {
-    if (!options.quiet) {
-      std::fprintf(stderr, "run %s is done (%lld env steps); nothing to do\n", r.run_id.c_str(),
-                   static_cast<long long>(stored.env_steps));
-    }
-    return core::kExitOk;
-  }
-  if (!stale.empty() && !options.rerun_stale) {
-    throw core::UsageError(fmt::format(
-        "run {} holds results of other results versions ({}); nothing was changed. Pass "
-        "--rerun-stale to move them to the archive tables (reports show them apart) and train "
-        "the run again",
-        r.run_id, stale));
-  }
-  int64_t stored_iterations = static_cast<int64_t>(store.Iterations(r.run_id).size());
-  bool has_rows = stored_iterations > 0 || stored.iterations > 0;
-  if (options.restart && has_rows && r.budget_steps < stored.env_steps) {
-    throw core::UsageError(fmt::format(
-        "--restart with --steps {} would end before the {} env steps run {} has stored, and so "
-        "drop stored results; pass --steps {} or more",
-        r.budget_steps, stored.env_steps, r.run_id, stored.env_steps));
-  }
-
-  // one trainer per run: refuse while another live process holds the lease
-  const std::string host = Host();
-  const int64_t pid = ::getpid();
-  const db::LeaseResult lease =
-      store.AcquireLease(r.run_id, host, pid, options.stale_lease_seconds);
-  if (!lease.acquired) {
-    throw core::BusyError(fmt::format(
-        "run {} is being trained by {}; not starting a second trainer", r.run_id, lease.holder));
-  }
-  struct LeaseGuard {
-    db::Store& store;
-    const std::string &run_id, &host;
-    int64_t pid;
-    ~LeaseGuard() {
-      try {
-        store.ReleaseLease(run_id, host, pid);
-      } catch (const std::exception& e) {
-        std::fprintf(stderr, "cannot release the lease of run %s: %s\n", run_id.c_str(), e.what());
-      }
-    }
-  } lease_guard{store, r.run_id, host, pid};
-  HeartbeatThread heartbeat(options.db_path, r.run_id, host, pid,
-                            /*period_seconds=*/std::max(0.5, options.stale_lease_seconds / 6));
-
-  // where the checkpoint is: the folder given, else where the run last wrote it (the runs table
-  // keeps the path: a merged database, another working directory), else the default folder
-  const std::string written_to =
-      options.checkpoint_dir.empty()
-          ? (stored.checkpoint_path.empty() ? DefaultCheckpoint(options, r.run_id)
-                                            : stored.checkpoint_path)
-          : CheckpointIn(options.checkpoint_dir, r.run_id);
-  std::vector<std::string> candidates = {written_to};
-  for (const std::string& c : {stored.checkpoint_path, DefaultCheckpoint(options, r.run_id)}) {
-    if (!c.empty() && std::find(candidates.begin(), candidates.end(), c) == candidates.end()) {
-      candidates.push_back(c);
-    }
-  }
-  std::string read_from;
-  for (const std::string& c : candidates) {
-    if (std::filesystem::is_regular_file(c)) {
-      read_from = c;
-      break;
-    }
-  }
-  {
-    std::error_code ec;
-    std::filesystem::create_directories(std::filesystem::path(written_to).parent_path(), ec);
-    if (ec) {
-      throw core::RuntimeError(
-          fmt::format("cannot create the checkpoint folder of {}: {}", written_to, ec.message()));
-    }
-  }
-  // temporary files of this host's dead writers (a kill during a checkpoint write)
-  for (const std::string& c : candidates) core::RemoveStaleTemps(c);
-
-  // a stale run, under this trainer's lease: its checkpoints are renamed aside (they cannot be
-  // resumed), then its rows are moved to the archive tables in one transaction; a crash between
-  // the two leaves it stale, and the next --rerun-stale archives it then
-  if (!stale.empty()) {
-    const std::string archive =
-        core::StoredResultsVersions(core::ProvenanceField(stored.provenance, "results_version"),
-                                    stored.algo, stored.suite)
-            .Text();
-    for (const std::string& c : candidates) {
-      if (!std::filesystem::is_regular_file(c)) continue;
-      std::error_code ec;
-      std::filesystem::rename(c, c + ".stale", ec);
-      if (ec) {
-        throw core::RuntimeError(
-            fmt::format("cannot move the stale checkpoint {} aside: {}", c, ec.message()));
-      }
-    }
-    read_from.clear();
-    const std::string name = store.ArchiveRun(r.run_id, archive);
-    if (!options.quiet) {
-      std::fprintf(stderr, "run %s: stale results (%s) archived as '%s'; training it again\n",
-                   r.run_id.c_str(), stale.c_str(), name.c_str());
-    }
-    stored = *store.GetRun(r.run_id);
-    stored_iterations = 0;
-    has_rows = false;
-  }
-
-  // without a checkpoint, only the rows of a first iteration may be redone: they are what a kill
-  // between recording it and writing its checkpoint leaves, and the fresh state they are redone
-  // from needs no file
-  const int64_t stored_last = std::max(stored_iterations, stored.iterations);
-  Staged staged;
-  if (!options.restart && read_from.empty() && stored_last > 1) {
-    std::string where;
-    for (const std::string& c : candidates) where += (where.empty() ? "" : " nor at ") + c;
-    throw core::UsageError(fmt::format(
-        "run {} has {} stored iterations ({} env steps) but its checkpoint is not at {}; "
-        "nothing was changed. If the checkpoint was moved, pass --checkpoint-dir with the folder "
-        "that holds {}.ckpt; to train the run again from scratch pass --restart (the stored "
-        "results stay, and reports show them, until the new attempt reaches {} env steps; then "
-        "they are replaced in one transaction)",
-        r.run_id, stored_last, stored.env_steps, where, r.run_id, stored.env_steps));
-  }
-
-  // resume state first: a refused checkpoint changes nothing stored; a run that was not done is
-  // marked failed
-  const bool was_done = stored.status == db::RunStatus::kDone;
-  const algorithms::AlgoConfig config{r.algo, r.preset, r.env, r.suite, r.settings, 0};
-  const core::ResultsVersions versions = core::CurrentResultsVersions(r.algo, r.suite);
-  std::unique_ptr<Experiment> experiment;
-  double wall0 = 0, cpu0 = 0;
-  try {
-    experiment = BuildExperiment(config, r.seed, r.budget_steps, options.eval_episodes);
-    if (options.restart) {
-      // a restart in progress is continued; any other checkpoint (or a damaged one) is set aside
-      try {
-        if (!read_from.empty())
-          staged = ReadCheckpoint(read_from, r.run_id, versions, *experiment, wall0, cpu0);
-      } catch (const core::RuntimeError& e) {
-        std::fprintf(stderr, "--restart: not resuming from %s: %s\n", read_from.c_str(), e.what());
-      }
-      if (staged.replace_at == 0) {
-        experiment = BuildExperiment(config, r.seed, r.budget_steps, options.eval_episodes);
-        wall0 = cpu0 = 0;
-        staged = Staged{};
-        if (has_rows) staged.replace_at = std::max<int64_t>(stored.env_steps, 1);
-      }
-    } else if (!read_from.empty()) {
-      staged = ReadCheckpoint(read_from, r.run_id, versions, *experiment, wall0, cpu0);
-    }
-  } catch (const std::exception& e) {
-    if (!was_done) {
-      store.SetStatus(r.run_id, db::RunStatus::kFailed, std::string("cannot resume: ") + e.what());
-    }
-    throw;
-  }
-  const bool staging = staged.replace_at > 0;
-  if (r.budget_steps != stored.budget_steps) store.SetBudget(r.run_id, r.budget_steps);
-  store.SetProvenance(r.run_id, ProvenanceText(versions));
-  // a finished run whose restart has not caught up yet stays what reports show
-  if (staging && was_done) {
-    store.SetStatus(r.run_id, db::RunStatus::kDone,
-                    fmt::format("restart in progress (host {} pid {}); these results stay until it "
-                                "reaches {} env steps",
-                                host, pid, staged.replace_at));
-  } else {
-    store.SetStatus(r.run_id, db::RunStatus::kRunning,
-                    lease.took_over ? "took over the lease of " + lease.holder : "");
-  }
-  // rows recorded after the checkpoint (a kill between record and checkpoint) are redone from
-  // it: it was read and verified above; a restart keeps the rows it replaces
-  if (!staging) store.DeleteAfterIteration(r.run_id, experiment->iteration());
-  experiment->set_budget(r.budget_steps);
-
-  // the start line, and where the run continues from
-  const int64_t iterations = IterationsFor(r.settings, r.budget_steps);
+  std::optional<OpenedRun> run = OpenRun(store, options, r);
+  if (!run) return core::kExitOk;
+  const RunLease lease(store, options, r.run_id);
+  // locate the checkpoint (a stale run's set aside with its rows)
+  CheckpointFiles files = LocateCheckpoint(options, r.run_id, run->stored);
+  if (!run->stale.empty()) ArchiveStale(store, options, r.run_id, *run, files);
+  RequireCheckpoint(options, r.run_id, *run, files);
+  // restore or restart, then mark the run started
+  StartState start = RestoreOrRestart(store, options, r, *run, files.read_from);
+  MarkStarted(store, r, *run, lease, start);
   if (!options.quiet) {
-    std::string text = StartText(r, options.db_path, written_to, experiment->iteration());
-    if (staging && experiment->iteration() > 0) {
-      text += fmt::format(
-          "  continuing the restart from iteration {} of {} (checkpoint {}); the stored results "
-          "stay until it reaches {} env steps\n",
-          experiment->iteration(), iterations, read_from, staged.replace_at);
-    } else if (staging) {
-      text += fmt::format(
-          "  restarting from scratch; the stored results stay until it reaches {} env steps\n",
-          staged.replace_at);
-    } else if (experiment->iteration() > 0) {
-      if (was_done && r.budget_steps > stored.env_steps) {
-        text +=
-            fmt::format("  extending from {} to {} env steps\n", stored.env_steps, r.budget_steps);
-      }
-      text += fmt::format("  resuming from iteration {} of {} (checkpoint {})\n",
-                          experiment->iteration(), iterations, core::TerminalSafe(read_from));
-    } else {
-      text += "  starting from iteration 0\n";
-    }
-    std::fputs(text.c_str(), stderr);
+    std::fputs(ContinueText(options, r, *run, files, start).c_str(), stderr);
     std::fflush(stderr);
   }
-
-  // an extension of a finished run that stops short leaves it finished at its old budget
-  auto keep_done = [&](const std::string& why) {
-    if (!was_done || options.restart) return false;
-    store.SetBudget(r.run_id, stored.budget_steps);
-    store.SetStatus(r.run_id, db::RunStatus::kDone,
-                    fmt::format("extension to {} env steps {}; run again with --steps {} to "
-                                "continue it",
-                                r.budget_steps, why, r.budget_steps));
-    return true;
-  };
-
-  Progress progress(stderr);
-  const int64_t first_iteration = experiment->iteration();
-  const int64_t first_steps = experiment->env_steps();
-  const auto start = std::chrono::steady_clock::now();
-  const double cpu_start = core::ProcessCpuSeconds();
-  double last_eval = NAN;
-  const std::string name = core::TerminalSafe(fmt::format("{} {} seed {}", r.label, r.env, r.seed));
-  // the deadline's prediction of the next iteration's wall time: the last one's, at first the
-  // stored mean
-  double iteration_seconds = stored.iterations > 0 ? stored.wall_seconds / stored.iterations : 0;
-  try {
-    while (!experiment->Done()) {
-      const double iteration_start = options.stop_at ? core::WallClock() : 0;
-      if (options.stop_at && iteration_start + iteration_seconds > *options.stop_at) {
-        throw DeadlineReached(fmt::format(
-            "stopped at the deadline after iteration {} (the next would end at {:.0f} s past it); "
-            "resumable",
-            experiment->iteration(), iteration_start + iteration_seconds - *options.stop_at));
-      }
-      const IterationResult result = experiment->RunIteration();
-      if (heartbeat.lost()) throw db::LeaseLost("the lease was taken over");
-      if (const std::string bad = NonFinite(result.stats, experiment->agent()); !bad.empty()) {
-        const std::string message =
-            fmt::format("diverged at iteration {}: {}", result.iteration + 1, bad);
-        if (staging) {
-          store.SetStatus(r.run_id, was_done ? db::RunStatus::kDone : db::RunStatus::kDiverged,
-                          "restart " + message + "; the stored results are kept");
-        } else if (!keep_done(message)) {
-          store.SetStatus(r.run_id, db::RunStatus::kDiverged, message);
-        }
-        std::fprintf(stderr, "\nrun %s %s\n", r.run_id.c_str(), message.c_str());
-        return core::kExitDiverged;
-      }
-      const double wall =
-          wall0 + std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      const double cpu = cpu0 + core::ProcessCpuSeconds() - cpu_start;
-      db::IterationRecord rec;
-      rec.iteration = result.iteration + 1;
-      rec.env_steps = result.env_steps;
-      rec.wall_seconds = wall;
-      rec.cpu_seconds = cpu;
-      rec.eval = db::EvalSummary{result.eval.mean_return, result.eval.std_return,
-                                 result.eval.episodes, wall};
-      for (const auto& [key, value] : result.stats) rec.stats.push_back({key, value});
-      for (const auto& e : result.episodes) {
-        rec.episodes.push_back({e.index, e.end_env_steps, e.ret, e.length});
-      }
-      rec.checkpoint_path = written_to;
-      rec.lease_host = host;
-      rec.lease_pid = pid;
-      // record, then checkpoint: a kill in between redoes this iteration from the previous
-      // checkpoint and DeleteAfterIteration drops its rows first
-      if (staged.replace_at > 0) {
-        // a restart: held back (in the checkpoint) until it reaches the stored env steps, then
-        // the stored rows are replaced by it in one transaction
-        staged.records.push_back(std::move(rec));
-        if (staged.records.back().env_steps >= staged.replace_at || experiment->Done()) {
-          store.ReplaceIterations(r.run_id, staged.records);
-          staged = Staged{};
-          store.SetStatus(r.run_id, db::RunStatus::kRunning, "restarted");
-        } else if (!store.Heartbeat(r.run_id, host, pid)) {
-          throw db::LeaseLost("the lease was taken over");
-        }
-      } else {
-        store.RecordIteration(r.run_id, rec);
-      }
-      WriteCheckpoint(written_to, r.run_id, versions, *experiment, wall, cpu, staged);
-      last_eval = result.eval.mean_return;
-      if (!options.quiet) {
-        // the rates of this process's iterations
-        const double elapsed =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        const int64_t trained = result.iteration + 1 - first_iteration;
-        IterationLine line;
-        line.name = name;
-        line.iteration = result.iteration + 1;
-        line.iterations = std::max(iterations, line.iteration);
-        line.env_steps = result.env_steps;
-        line.budget_steps = r.budget_steps;
-        line.elapsed_seconds = elapsed;
-        line.eta_seconds = experiment->Done() ? 0
-                           : trained > 0      ? elapsed / static_cast<double>(trained) *
-                                               static_cast<double>(line.iterations - line.iteration)
-                                         : NAN;
-        line.eval_return = last_eval;
-        if (!result.episodes.empty()) {
-          double sum = 0;
-          for (const auto& e : result.episodes) sum += e.ret;
-          line.train_return = sum / static_cast<double>(result.episodes.size());
-        }
-        line.critic_loss = CriticLoss(result.stats);
-        line.steps_per_second =
-            elapsed > 0 ? static_cast<double>(result.env_steps - first_steps) / elapsed : 0;
-        progress.Line(FormatIterationLine(line));
-      }
-      if (options.stop_at) iteration_seconds = core::WallClock() - iteration_start;
-      core::ThrowIfStopRequested();
-    }
-  } catch (const DeadlineReached& e) {
-    progress.Finish();
-    if (staging && was_done) {
-      store.SetStatus(
-          r.run_id, db::RunStatus::kDone,
-          std::string("restart ") + e.what() + "; the stored results are kept until it catches up");
-    } else if (!keep_done(e.what())) {
-      store.SetStatus(r.run_id, db::RunStatus::kInterrupted, e.what());
-    }
-    std::fprintf(stderr, "run %s %s\n", r.run_id.c_str(), e.what());
-    return core::kExitInterrupted;
-  } catch (const db::LeaseLost& e) {
-    // the run is another trainer's now: its status, rows and checkpoint are left to it
-    progress.Finish();
-    std::fprintf(stderr,
-                 "run %s stopped: another trainer took its lease over (%s); nothing more "
-                 "is written by this process\n",
-                 r.run_id.c_str(), e.what());
-    return core::kExitInterrupted;
-  } catch (const core::Interrupted&) {
-    progress.Finish();
-    if (heartbeat.lost()) {
-      std::fprintf(stderr,
-                   "run %s stopped: another trainer took its lease over; nothing more "
-                   "is written by this process\n",
-                   r.run_id.c_str());
-      return core::kExitInterrupted;
-    }
-    const std::string message =
-        fmt::format("interrupted by signal {} after iteration {}; resumable", core::StopSignal(),
-                    experiment->iteration());
-    if (staging && was_done) {
-      store.SetStatus(r.run_id, db::RunStatus::kDone,
-                      "restart " + message +
-                          "; run again to continue it; the stored results are "
-                          "kept until it catches up");
-    } else if (!keep_done(message)) {
-      store.SetStatus(r.run_id, db::RunStatus::kInterrupted, message);
-    }
-    std::fprintf(stderr, "run %s %s\n", r.run_id.c_str(), message.c_str());
-    return core::kExitInterrupted;
-  } catch (const std::exception& e) {
-    progress.Finish();
-    if (staging && was_done) {
-      store.SetStatus(r.run_id, db::RunStatus::kDone,
-                      std::string("restart failed: ") + e.what() + "; the stored results are kept");
-    } else if (!keep_done(std::string("failed: ") + e.what())) {
-      store.SetStatus(r.run_id, db::RunStatus::kFailed, e.what());
-    }
-    throw;
-  }
-  progress.Finish();
-  store.SetStatus(r.run_id, db::RunStatus::kDone);
-  if (!options.quiet) {
-    std::fprintf(stderr, "run %s done: %s, %lld env steps, last eval %.2f\n", r.run_id.c_str(),
-                 name.c_str(), static_cast<long long>(experiment->env_steps()), last_eval);
-  }
-  return core::kExitOk;
+  // record iterations until the budget or a stop, and set the outcome once
+  Training training(store, options, r, *run, lease, files, std::move(start));
+  return training.Run();
 }
-
 std::string DescribeRun(const RunOptions& options) {
   const ResolvedRun r = ResolveRun(options);
   std::optional<db::RunRecord> stored;
@@ -861,9 +832,8 @@ Reevaluation EvaluateRun(const std::string& db_path, const std::string& run_id, 
   const algorithms::AlgoConfig config{run->algo,  run->preset,   run->env,
                                       run->suite, run->settings, 0};
   auto experiment = BuildExperiment(config, run->seed, run->budget_steps, episodes);
-  double wall = 0, cpu = 0;
   ReadCheckpoint(run->checkpoint_path, id, core::CurrentResultsVersions(run->algo, run->suite),
-                 *experiment, wall, cpu);
+                 *experiment);
   const EvalResult eval = experiment->Evaluate(episodes);
   return {*run, experiment->env_steps(), eval.mean_return, eval.std_return, eval.episodes};
 }

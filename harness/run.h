@@ -11,12 +11,10 @@
 
 #include "core/params.h"
 #include "db/store.h"
+// CheckpointPayload and kLegacyGemmBackend, for the callers of this header before they moved
+#include "harness/checkpoint.h"  // IWYU pragma: export
 
 namespace qwr::harness {
-
-// What runs were computed with before the GEMM backend was recorded (format-2 checkpoints,
-// provenance without gemm_backend=): every build before the backend existed.
-inline constexpr std::string_view kLegacyGemmBackend = "eigen 3.4.0 -march=x86-64-v3 threads=1";
 
 struct RunOptions {
   std::string algo = "qwr";
@@ -53,7 +51,12 @@ struct ResolvedRun {
   int64_t budget_steps = 0;
 };
 
-// UsageError for unknown names, bad --set values, a budget or evaluation episodes below 1.
+// The one check of a run's options: UsageError naming the flag for evaluation episodes below 1,
+// a stale-lease time that is not positive, an empty database path or a given budget below 1.
+// ResolveRun calls it; the CLI calls it after parsing its flags.
+void CheckRunOptions(const RunOptions& options);
+
+// CheckRunOptions, then UsageError for unknown names and bad --set values.
 ResolvedRun ResolveRun(const RunOptions& options);
 
 // Trains (or resumes, or extends) the run. Returns the exit code: 0 done, 3 diverged, 75
@@ -70,12 +73,6 @@ int TrainRun(const RunOptions& options);
 // and its state: done, running k/N, partial k/N, stale (why) or todo (harness/status.h). The
 // database is only read; a missing one holds nothing. UsageError as ResolveRun.
 std::string DescribeRun(const RunOptions& options);
-
-// Checks a checkpoint's envelope (magic, format, checksum of the payload) and returns the
-// payload (and, if `format` is given, stores the format there: 4 or 5); core::RuntimeError
-// naming `source` otherwise. Exposed for the fuzz target.
-std::string CheckpointPayload(std::string_view bytes, const std::string& source,
-                              uint64_t* format = nullptr);
 
 // A re-evaluation of a stored run's latest checkpoint.
 struct Reevaluation {

@@ -221,7 +221,9 @@ harness::RunOptions Finish(harness::RunOptions o, const RunFlagText& t) {
       static_cast<int>(ParseIntFlag("--eval-episodes", t.eval_episodes, /*lo=*/1, /*hi=*/1000000));
   o.stale_lease_seconds = ParseSecondsFlag("--stale-lease-seconds", t.stale_lease_seconds);
   if (!t.stop_at.empty()) o.stop_at = ParseSecondsFlag("--stop-at", t.stop_at);
-  if (o.db_path.empty()) throw core::UsageError("--db must name a database file, got ''");
+  // the rules of a run's options are harness::CheckRunOptions's, checked here before --json
+  // or --dry-run use the database path
+  harness::CheckRunOptions(o);
   return o;
 }
 

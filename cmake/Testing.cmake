@@ -1,10 +1,10 @@
 # qwr_test(<name> SOURCES <files...> [ALONE <files...>] LIBS <targets...>): one Catch2
 # executable whose test cases ctest lists one by one. Its sources compile in unity batches
 # (CMAKE_UNITY_BUILD_BATCH_SIZE, 8 by default): each batch parses Catch2 and Eigen and
-# instantiates their templates once instead of once per file. ALONE lists sources that must compile on their own (one that
-# replaces malloc, one whose file-local names another file also uses). Only test code is
-# batched: the libraries under test compile file by file exactly as in every other build, so
-# the bits they compute do not depend on it.
+# instantiates their templates once instead of once per file. ALONE lists sources that must
+# compile on their own (one that replaces malloc, one whose file-local names another file also
+# uses). Only test code is batched: the libraries under test compile file by file exactly as in
+# every other build, so the bits they compute do not depend on it.
 function(qwr_test name)
   cmake_parse_arguments(T "" "" "SOURCES;ALONE;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES} ${T_ALONE})

@@ -40,6 +40,11 @@ Entry MakeEntry(std::string name, std::string doc, const core::ParamSpec<S>& spe
     S s{};
     for (const auto& [k, v] : overrides) {
       if (LoopSpec().Has(k)) continue;
+      if (k.starts_with(core::kEnvOptionPrefix)) {
+        throw core::UsageError("'" + k +
+                               "' is an environment option: set it with --env-set (or a sweep "
+                               "entry's env_overrides) without the prefix");
+      }
       // an unknown key is told among every key `--set` takes: the agent's and the loop's
       if (!spec.Has(k)) {
         std::vector<std::string> valid = spec.Names();
@@ -56,8 +61,12 @@ Entry MakeEntry(std::string name, std::string doc, const core::ParamSpec<S>& spe
           &presets,
           [&spec, parse](const core::Overrides& o) { return spec.Canonical(parse(o)); },
           [parse](const std::string& settings, const core::Spaces& spaces, uint64_t seed) {
-            return std::unique_ptr<Agent>(
-                std::make_unique<A>(parse(ParseCanonical(settings)), spaces, seed));
+            // the environment's options in the settings text are the env's, not the agent's
+            core::Overrides agent;
+            for (auto& kv : ParseCanonical(settings)) {
+              if (!kv.first.starts_with(core::kEnvOptionPrefix)) agent.push_back(std::move(kv));
+            }
+            return std::unique_ptr<Agent>(std::make_unique<A>(parse(agent), spaces, seed));
           },
           actions.box,
           actions.discrete};

@@ -28,7 +28,9 @@ struct AlgoDescription {
 // A fully resolved configuration: defaults → preset → per-env preset → overrides.
 struct AlgoConfig {
   std::string algo, preset, env, suite;
-  std::string settings;        // canonical key=value text of every parameter (run-id input)
+  // canonical key=value text of every parameter (run-id input); the environment's options not
+  // at their defaults follow as env.key=value lines (harness::ResolveRun adds them)
+  std::string settings;
   int64_t default_budget = 0;  // the preset's budget in env steps
 };
 

@@ -40,6 +40,11 @@ struct ParamInfo {
   std::string doc;
 };
 
+// The prefix of an environment option's line in a run's canonical settings text
+// ("env.time_limit=50"): the options an env is built with (envs/registry.h) live beside the
+// algorithm's settings, appear only when not at their defaults, and are never the agent's.
+inline constexpr std::string_view kEnvOptionPrefix = "env.";
+
 // The preset every algorithm has besides its own (algorithms/registry.h): no values, every
 // parameter at its declared default. A sweep entry without a preset (or with "") names it.
 inline constexpr std::string_view kDefaultsPreset = "defaults";
@@ -70,6 +75,10 @@ template <typename S>
 class ParamSpec {
  public:
   explicit ParamSpec(std::string owner) : owner_(std::move(owner)) {}
+  // a table whose defaults are `defaults` rather than a default-constructed S (an environment's
+  // options, whose defaults differ from one environment to the next)
+  ParamSpec(std::string owner, S defaults)
+      : owner_(std::move(owner)), defaults_(std::move(defaults)) {}
 
   ParamSpec& Int(std::string name, int S::*field, int lo, int hi, std::string doc) {
     const std::string range = "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
@@ -164,11 +173,10 @@ class ParamSpec {
   // Parameters marked OmitDefault() appear only when they differ from their default, so that
   // declaring a new parameter leaves every existing run id what it was.
   std::string Canonical(const S& s) const {
-    const S defaults{};
     std::string out;
     for (const auto& e : entries_) {
       const std::string v = e.get(s);
-      if (e.omit_default && v == e.get(defaults)) continue;
+      if (e.omit_default && v == e.get(defaults_)) continue;
       out += e.info.name + "=" + v + "\n";
     }
     return out;
@@ -178,13 +186,12 @@ class ParamSpec {
     entries_.back().omit_default = true;
     return *this;
   }
-  // The declared table with defaults taken from a default-constructed S.
+  // The declared table with its defaults (a default-constructed S unless given).
   std::vector<ParamInfo> Describe() const {
-    const S defaults{};
     std::vector<ParamInfo> out;
     for (const auto& e : entries_) {
       ParamInfo info = e.info;
-      info.default_value = e.get(defaults);
+      info.default_value = e.get(defaults_);
       out.push_back(std::move(info));
     }
     return out;
@@ -195,6 +202,7 @@ class ParamSpec {
     return out;
   }
   const std::string& owner() const { return owner_; }
+  const S& defaults() const { return defaults_; }
 
  private:
   struct Entry {
@@ -220,6 +228,7 @@ class ParamSpec {
   }
 
   std::string owner_;
+  S defaults_{};
   std::vector<Entry> entries_;
 };
 

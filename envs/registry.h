@@ -1,4 +1,5 @@
-// The environment registry: a name → factory table in plain code (envs/registry.cc).
+// The environment registry: a name → (options spec, factory) table in plain code
+// (envs/registry.cc).
 #ifndef QWR_ENVS_REGISTRY_H_
 #define QWR_ENVS_REGISTRY_H_
 
@@ -7,6 +8,7 @@
 #include <string_view>
 #include <vector>
 
+#include "core/params.h"
 #include "envs/env.h"
 
 namespace qwr::envs {
@@ -14,8 +16,22 @@ namespace qwr::envs {
 // Every registered name, in the order `qwr envs` prints them.
 std::vector<std::string> EnvNames();
 
-// A new environment; UsageError naming the nearest valid name for an unknown one.
-std::unique_ptr<Env> MakeEnv(std::string_view name);
+// The declared options of an environment (`qwr envs NAME`); empty for one without options.
+// UsageError naming the nearest valid name for an unknown environment.
+std::vector<core::ParamInfo> DescribeEnvOptions(std::string_view name);
+
+// The canonical text of `options` for environment `name`: one "env.key=value" line
+// (core::kEnvOptionPrefix) per option not at its default, in declaration order; "" when all are
+// at their defaults. UsageError naming the option, the environment and the valid keys, choices
+// or range for an unknown key or a bad value.
+std::string EnvOptionsCanonical(std::string_view name, const core::Overrides& options);
+
+// The environment options among canonical settings assignments, their prefix removed.
+core::Overrides EnvOptionsOf(const core::Overrides& settings);
+
+// A new environment built with `options` (unprefixed keys); UsageError naming the nearest valid
+// name for an unknown one, and as EnvOptionsCanonical for bad options.
+std::unique_ptr<Env> MakeEnv(std::string_view name, const core::Overrides& options = {});
 
 }  // namespace qwr::envs
 

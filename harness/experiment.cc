@@ -178,14 +178,17 @@ IterationResult Experiment::RunIteration() {
 
 std::unique_ptr<Experiment> BuildExperiment(const algorithms::AlgoConfig& config, uint64_t seed,
                                             int64_t budget, int eval_episodes) {
-  auto env = envs::MakeEnv(config.env);
-  auto eval_env = envs::MakeEnv(config.env);
+  const core::Overrides settings = algorithms::ParseCanonical(config.settings);
+  // both instances are built with the options stored in the settings text
+  const core::Overrides env_options = envs::EnvOptionsOf(settings);
+  auto env = envs::MakeEnv(config.env, env_options);
+  auto eval_env = envs::MakeEnv(config.env, env_options);
   auto agent = algorithms::MakeAgent(config, env->spec().spaces(), seed);
   ExperimentOptions options;
   options.seed = seed;
   options.budget_steps = budget;
   options.eval_episodes = eval_episodes;
-  options.loop = algorithms::LoopOf(algorithms::ParseCanonical(config.settings));
+  options.loop = algorithms::LoopOf(settings);
   return std::make_unique<Experiment>(std::move(env), std::move(eval_env), std::move(agent),
                                       options);
 }

@@ -101,8 +101,8 @@ class Experiment {
   std::vector<float> dist_;
 };
 
-// The experiment of a resolved configuration: two instances of its env (training, evaluation),
-// its agent, and the loop settings of its canonical text.
+// The experiment of a resolved configuration: two instances of its env (training, evaluation)
+// built with the env options of its canonical text, its agent, and the loop settings of it.
 std::unique_ptr<Experiment> BuildExperiment(const algorithms::AlgoConfig& config, uint64_t seed,
                                             int64_t budget, int eval_episodes);
 

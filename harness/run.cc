@@ -396,9 +396,12 @@ ResolvedRun ResolveRun(const RunOptions& options) {
         fmt::format("--stale-lease-seconds must be positive, got {}", options.stale_lease_seconds));
   }
   if (options.db_path.empty()) throw core::UsageError("--db must name a database file");
-  const auto env = envs::MakeEnv(options.env);
-  const algorithms::AlgoConfig config = algorithms::Resolve(
-      options.algo, options.preset, options.env, env->spec().suite, options.overrides);
+  const auto env = envs::MakeEnv(options.env, options.env_overrides);
+  algorithms::AlgoConfig config = algorithms::Resolve(options.algo, options.preset, options.env,
+                                                      env->spec().suite, options.overrides);
+  // the env options not at their defaults, after the algorithm's: none leaves the text (and the
+  // run id) what it was
+  config.settings += envs::EnvOptionsCanonical(options.env, options.env_overrides);
   // refused before anything is stored
   algorithms::CheckActionSpace(options.algo, options.env, env->spec().action);
   const int64_t budget = options.budget_steps.value_or(config.default_budget);

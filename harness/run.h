@@ -23,6 +23,9 @@ struct RunOptions {
   std::string env = "Hopper";
   std::string preset = "paper";
   core::Overrides overrides;  // --set k=v, in order
+  // --env-set k=v, in order: the environment's options (envs/registry.h); those not at their
+  // defaults join the settings text, and so the run id
+  core::Overrides env_overrides;
   uint64_t seed = 0;
   std::string db_path = "results.sqlite";
   std::optional<int64_t> budget_steps;  // --steps; the preset's budget if unset

@@ -52,6 +52,20 @@ int64_t NeedInt(const toml::table& t, std::string_view key, std::string_view sou
   return v->get();
 }
 
+// [[key, value], ...] of a manifest cell
+core::Overrides Pairs(const toml::array& array, std::string_view source, int index) {
+  core::Overrides out;
+  for (const toml::node& o : array) {
+    const auto* pair = o.as_array();
+    if (pair == nullptr || pair->size() != 2 || !(*pair)[0].is_string() ||
+        !(*pair)[1].is_string()) {
+      Corrupt(source, fmt::format("cell {} has a malformed override (want [key, value])", index));
+    }
+    out.emplace_back((*pair)[0].as_string()->get(), (*pair)[1].as_string()->get());
+  }
+  return out;
+}
+
 }  // namespace
 
 int64_t CountCells(const Spec& spec) {
@@ -92,12 +106,13 @@ Plan MakePlan(const Spec& spec, const Resolver& resolve) {
           c.algo = e.algo;
           c.preset = e.preset;
           c.overrides = overrides;
+          c.env_overrides = e.env_overrides;
           c.env = env;
           c.seed = seed;
           c.budget_steps = e.budget_steps;
           ResolvedCell r;
           try {
-            r = resolve(c.algo, c.preset, c.overrides, c.env, c.seed);
+            r = resolve(c.algo, c.preset, c.overrides, c.env_overrides, c.env, c.seed);
           } catch (const std::exception& ex) {
             throw core::UsageError(
                 fmt::format("{}: entry '{}' on {}: {}", e.where, label, env, ex.what()));
@@ -138,6 +153,11 @@ std::string ManifestText(const Plan& plan) {
     t.insert("algo", c.algo);
     t.insert("preset", c.preset);
     t.insert("overrides", std::move(overrides));
+    if (!c.env_overrides.empty()) {
+      toml::array env_overrides;
+      for (const auto& [k, v] : c.env_overrides) env_overrides.push_back(toml::array{k, v});
+      t.insert("env_overrides", std::move(env_overrides));
+    }
     t.insert("env", c.env);
     t.insert("seed", static_cast<int64_t>(c.seed));
     t.insert("budget", c.budget_steps);
@@ -200,13 +220,13 @@ Plan ParseManifest(std::string_view text, std::string_view source) {
     c.settings = NeedString(*t, "settings", source, index);
     const auto* overrides = t->get_as<toml::array>("overrides");
     if (overrides == nullptr) Corrupt(source, fmt::format("cell {} has no 'overrides'", i));
-    for (const toml::node& o : *overrides) {
-      const auto* pair = o.as_array();
-      if (pair == nullptr || pair->size() != 2 || !(*pair)[0].is_string() ||
-          !(*pair)[1].is_string()) {
-        Corrupt(source, fmt::format("cell {} has a malformed override (want [key, value])", i));
+    c.overrides = Pairs(*overrides, source, index);
+    // optional: absent when the cell sets no environment option
+    if (const toml::node* env_overrides = t->get("env_overrides")) {
+      if (!env_overrides->is_array()) {
+        Corrupt(source, fmt::format("cell {} has an 'env_overrides' that is not an array", i));
       }
-      c.overrides.emplace_back((*pair)[0].as_string()->get(), (*pair)[1].as_string()->get());
+      c.env_overrides = Pairs(*env_overrides->as_array(), source, index);
     }
     plan.cells.push_back(std::move(c));
   }

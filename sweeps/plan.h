@@ -19,8 +19,9 @@ struct Cell {
   int index = 0;      // position in the plan (the Slurm array task id)
   std::string label;  // display label, grid values appended ("QWR-LSE temperature=0.5")
   std::string algo;
-  std::string preset;         // empty: the algorithm's defaults
-  core::Overrides overrides;  // entry overrides, then grid values
+  std::string preset;             // empty: the algorithm's defaults
+  core::Overrides overrides;      // entry overrides, then grid values
+  core::Overrides env_overrides;  // the entry's environment options (`qwr run --env-set`)
   std::string env;
   uint64_t seed = 0;
   int64_t budget_steps = 0;
@@ -36,9 +37,9 @@ struct ResolvedCell {
 
 // Resolves a cell's settings and run id; the application wires it to the algorithm registry.
 // It throws core::UsageError for unknown algorithms, presets or parameters.
-using Resolver = std::function<ResolvedCell(const std::string& algo, const std::string& preset,
-                                            const core::Overrides& overrides,
-                                            const std::string& env, uint64_t seed)>;
+using Resolver = std::function<ResolvedCell(
+    const std::string& algo, const std::string& preset, const core::Overrides& overrides,
+    const core::Overrides& env_overrides, const std::string& env, uint64_t seed)>;
 
 // An expanded sweep.
 struct Plan {
@@ -58,7 +59,8 @@ int64_t CountCells(const Spec& spec);
 // cells (counted before anything is expanded).
 Plan MakePlan(const Spec& spec, const Resolver& resolve);
 
-// The manifest: a TOML file (format "qwr-manifest", version 1) with one [[cell]] per index.
+// The manifest: a TOML file (format "qwr-manifest", version 1) with one [[cell]] per index (a
+// cell's env_overrides only when it has some, so that older manifests read alike).
 std::string ManifestText(const Plan& plan);
 // Parses manifest text; throws core::RuntimeError naming `source` and the problem.
 Plan ParseManifest(std::string_view text, std::string_view source);

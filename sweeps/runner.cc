@@ -508,6 +508,9 @@ std::vector<std::string> QwrRunCommand(const Cell& cell, const RunCommandOptions
   const std::string preset = cell.preset.empty() ? std::string(core::kDefaultsPreset) : cell.preset;
   argv.insert(argv.end(), {"--preset", preset});
   for (const auto& [k, v] : cell.overrides) argv.insert(argv.end(), {"--set", k + "=" + v});
+  for (const auto& [k, v] : cell.env_overrides) {
+    argv.insert(argv.end(), {"--env-set", k + "=" + v});
+  }
   argv.insert(argv.end(),
               {"--seed", std::to_string(cell.seed), "--steps", std::to_string(cell.budget_steps),
                "--db", options.db, "--label", cell.label, "--sweep", options.sweep});

@@ -24,8 +24,8 @@ const std::vector<std::string>& TopKeys() {
 }
 
 const std::vector<std::string>& EntryKeys() {
-  static const std::vector<std::string> keys = {"label", "algo", "preset", "overrides",
-                                                "grid",  "envs", "seeds",  "budget"};
+  static const std::vector<std::string> keys = {"label", "algo",  "preset", "overrides",    "grid",
+                                                "envs",  "seeds", "budget", "env_overrides"};
   return keys;
 }
 
@@ -213,6 +213,13 @@ Entry ParseEntry(const Context& ctx, const toml::table& table, const Defaults& d
     for (auto&& [key, value] : GetTable(ctx, *n, "overrides")) {
       const std::string name(key.str());
       e.overrides.emplace_back(name, ValueText(ctx, value, name));
+    }
+  }
+  // the environment's options, validated (per env) when a cell is resolved
+  if (const toml::node* n = table.get("env_overrides")) {
+    for (auto&& [key, value] : GetTable(ctx, *n, "env_overrides")) {
+      const std::string name(key.str());
+      e.env_overrides.emplace_back(name, ValueText(ctx, value, name));
     }
   }
   if (const toml::node* n = table.get("grid")) {

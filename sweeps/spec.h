@@ -17,9 +17,11 @@
 //   aggregate = "lse"
 //   [entry.grid]                        # optional; key = [v1, v2, ...]: the cartesian product
 //   temperature = [0.5, 1.0]            # labels become "QWR-LSE temperature=0.5"
+//   [entry.env_overrides]               # optional; the environment's options, as
+//   time_limit = 500                    # `qwr run --env-set` (see `qwr envs NAME`)
 //
-// Parameter names inside overrides and grids are validated by the application when it resolves
-// a cell, not here. Errors are core::UsageError with "file:line:column: message".
+// Parameter names inside overrides, env_overrides and grids are validated by the application when
+// it resolves a cell, not here. Errors are core::UsageError with "file:line:column: message".
 #ifndef QWR_SWEEPS_SPEC_H_
 #define QWR_SWEEPS_SPEC_H_
 
@@ -43,9 +45,10 @@ struct GridAxis {
 struct Entry {
   std::string label;
   std::string algo;
-  std::string preset;          // never empty: core::kDefaultsPreset if the file names none
-  core::Overrides overrides;   // in key order, values as text
-  std::vector<GridAxis> grid;  // in key order; empty when the entry has no grid
+  std::string preset;             // never empty: core::kDefaultsPreset if the file names none
+  core::Overrides overrides;      // in key order, values as text
+  core::Overrides env_overrides;  // the environment options, in key order, values as text
+  std::vector<GridAxis> grid;     // in key order; empty when the entry has no grid
   std::vector<std::string> envs;
   std::vector<uint64_t> seeds;
   int64_t budget_steps = 0;

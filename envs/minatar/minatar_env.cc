@@ -7,6 +7,22 @@
 
 namespace qwr::envs {
 
+core::ParamSpec<MinAtarOptions> MinAtarOptionsSpec(const std::string& env) {
+  using S = MinAtarOptions;
+  core::ParamSpec<S> spec(env);
+  spec.Double("sticky_prob", &S::sticky_prob, 0.0, 1.0,
+              "probability that a step repeats the previous action (sticky actions; 0: none)")
+      .OmitDefault()
+      .Bool("ramping", &S::ramping,
+            "difficulty ramping (Asterix, Seaquest, SpaceInvaders; the others ignore it)")
+      .OmitDefault()
+      .Int("time_limit", &S::time_limit, 1, 1000000,
+           "steps until an episode is truncated (the game's own ends, such as Freeway's, are "
+           "terminals)")
+      .OmitDefault();
+  return spec;
+}
+
 MinAtarEnv::MinAtarEnv(std::string name, int channels, MinAtarOptions options)
     : Env(EnvSpec{std::move(name),
                   "minatar",

@@ -13,6 +13,7 @@
 #include <string>
 #include <utility>
 
+#include "core/params.h"
 #include "core/rng.h"
 #include "envs/env.h"
 
@@ -33,6 +34,10 @@ struct MinAtarOptions {
   // as Freeway's at step 2501, are terminals)
   int time_limit = kMinAtarTimeLimit;
 };
+
+// The declared options of the MinAtar game `env` (`--env-set`, a sweep entry's env_overrides),
+// with MinAtarOptions' defaults.
+core::ParamSpec<MinAtarOptions> MinAtarOptionsSpec(const std::string& env);
 
 // Base class of the five games: subclasses implement the game, this class the common protocol.
 class MinAtarEnv : public Env {

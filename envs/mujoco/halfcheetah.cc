@@ -4,14 +4,14 @@
 
 namespace qwr::envs {
 
-HalfCheetah::HalfCheetah()
+HalfCheetah::HalfCheetah(MujocoOptions options)
     : MujocoEnv(
           EnvSpec{"HalfCheetah",
                   "mujoco",
                   {17},
                   core::ActionSpace::Box(std::vector<double>(6, -1.0), std::vector<double>(6, 1.0)),
-                  /*time_limit=*/1000},
-          MujocoConfig{"half_cheetah.xml", /*frame_skip=*/5, kResetNoiseScale,
+                  options.time_limit},
+          MujocoConfig{"half_cheetah.xml", /*frame_skip=*/5, options.reset_noise_scale,
                        ResetNoise::kUniformPosNormalVel, /*rne_post_constraint=*/false}) {}
 
 std::pair<double, bool> HalfCheetah::StepImpl(std::span<const double> action) {

@@ -21,11 +21,13 @@ namespace qwr::envs {
 // The HalfCheetah-v4 running task.
 class HalfCheetah : public MujocoEnv {
  public:
-  HalfCheetah();
+  explicit HalfCheetah(MujocoOptions options = kDefaultOptions);
 
   static constexpr double kForwardRewardWeight = 1.0;
   static constexpr double kCtrlCostWeight = 0.1;
   static constexpr double kResetNoiseScale = 0.1;
+  // the registry\'s options: Gym\'s reset noise and the 1000-step time limit
+  static constexpr MujocoOptions kDefaultOptions{kResetNoiseScale, 1000};
 
  protected:
   std::pair<double, bool> StepImpl(std::span<const double> action) override;

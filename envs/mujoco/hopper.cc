@@ -4,14 +4,15 @@
 
 namespace qwr::envs {
 
-Hopper::Hopper()
+Hopper::Hopper(MujocoOptions options)
     : MujocoEnv(
           EnvSpec{"Hopper",
                   "mujoco",
                   {11},
                   core::ActionSpace::Box(std::vector<double>(3, -1.0), std::vector<double>(3, 1.0)),
-                  /*time_limit=*/1000},
-          MujocoConfig{"hopper.xml", /*frame_skip=*/4, kResetNoiseScale, ResetNoise::kUniform,
+                  options.time_limit},
+          MujocoConfig{"hopper.xml", /*frame_skip=*/4, options.reset_noise_scale,
+                       ResetNoise::kUniform,
                        /*rne_post_constraint=*/false}) {}
 
 bool Hopper::IsHealthy() const {

@@ -20,7 +20,7 @@ namespace qwr::envs {
 // The Hopper-v4 one-legged hopping task.
 class Hopper : public MujocoEnv {
  public:
-  Hopper();
+  explicit Hopper(MujocoOptions options = kDefaultOptions);
 
   // Gym's is_healthy on the current simulator state.
   bool IsHealthy() const;
@@ -32,6 +32,8 @@ class Hopper : public MujocoEnv {
   static constexpr double kHealthyZMin = 0.7;  // no upper bound
   static constexpr double kHealthyAngleMin = -0.2, kHealthyAngleMax = 0.2;
   static constexpr double kResetNoiseScale = 5e-3;
+  // the registry\'s options: Gym\'s reset noise and the 1000-step time limit
+  static constexpr MujocoOptions kDefaultOptions{kResetNoiseScale, 1000};
   static constexpr double kVelocityClip = 10.0;
 
  protected:

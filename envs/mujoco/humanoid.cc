@@ -6,14 +6,14 @@
 
 namespace qwr::envs {
 
-Humanoid::Humanoid()
+Humanoid::Humanoid(MujocoOptions options)
     : MujocoEnv(EnvSpec{"Humanoid",
                         "mujoco",
                         {376},
                         core::ActionSpace::Box(std::vector<double>(17, -0.4),
                                                std::vector<double>(17, 0.4)),
-                        /*time_limit=*/1000},
-                MujocoConfig{"humanoid.xml", /*frame_skip=*/5, kResetNoiseScale,
+                        options.time_limit},
+                MujocoConfig{"humanoid.xml", /*frame_skip=*/5, options.reset_noise_scale,
                              ResetNoise::kUniform, /*rne_post_constraint=*/true}) {
   for (int b = 0; b < model_->nbody; ++b) total_mass_ += model_->body_mass[b];
 }

@@ -26,7 +26,7 @@ namespace qwr::envs {
 // The Humanoid-v4 running task.
 class Humanoid : public MujocoEnv {
  public:
-  Humanoid();
+  explicit Humanoid(MujocoOptions options = kDefaultOptions);
 
   // Gym's is_healthy on the current simulator state.
   bool IsHealthy() const;
@@ -38,6 +38,8 @@ class Humanoid : public MujocoEnv {
   static constexpr double kHealthyReward = 5.0;
   static constexpr double kHealthyZMin = 1.0, kHealthyZMax = 2.0;
   static constexpr double kResetNoiseScale = 1e-2;
+  // the registry\'s options: Gym\'s reset noise and the 1000-step time limit
+  static constexpr MujocoOptions kDefaultOptions{kResetNoiseScale, 1000};
 
  protected:
   std::pair<double, bool> StepImpl(std::span<const double> action) override;

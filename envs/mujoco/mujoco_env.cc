@@ -11,6 +11,18 @@
 
 namespace qwr::envs {
 
+core::ParamSpec<MujocoOptions> MujocoOptionsSpec(const std::string& env, MujocoOptions defaults) {
+  using S = MujocoOptions;
+  core::ParamSpec<S> spec(env, defaults);
+  spec.Double("reset_noise_scale", &S::reset_noise_scale, 0.0, 1.0,
+              "scale s of the reset noise on qpos0 and the zero qvel (Gym's reset_noise_scale)")
+      .OmitDefault()
+      .Int("time_limit", &S::time_limit, 1, 1000000,
+           "steps until an episode is truncated (a time-limit end, not a terminal)")
+      .OmitDefault();
+  return spec;
+}
+
 std::string FindModelFile(std::string_view file) {
   return core::FindData("models/" + std::string(file));
 }

@@ -14,6 +14,7 @@
 #include <string_view>
 #include <vector>
 
+#include "core/params.h"
 #include "core/rng.h"
 #include "envs/env.h"
 
@@ -33,6 +34,16 @@ struct MujocoConfig {
   ResetNoise reset_noise = ResetNoise::kUniform;
   bool rne_post_constraint = false;  // fill cacc / cfrc_int / cfrc_ext after each step
 };
+
+// The options a MuJoCo environment is built with (`--env-set`, a sweep entry's env_overrides);
+// each environment's defaults are its kDefaultOptions (Gym v4's values).
+struct MujocoOptions {
+  double reset_noise_scale = 0.0;  // s of the reset noise (ResetNoise)
+  int time_limit = 1000;           // steps until truncation
+};
+
+// The declared options of the MuJoCo environment `env` whose defaults are `defaults`.
+core::ParamSpec<MujocoOptions> MujocoOptionsSpec(const std::string& env, MujocoOptions defaults);
 
 // models/`file` in the data folder (core::FindData); RuntimeError naming every path tried when
 // none exists.

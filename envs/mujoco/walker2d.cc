@@ -4,14 +4,15 @@
 
 namespace qwr::envs {
 
-Walker2d::Walker2d()
+Walker2d::Walker2d(MujocoOptions options)
     : MujocoEnv(
           EnvSpec{"Walker2d",
                   "mujoco",
                   {17},
                   core::ActionSpace::Box(std::vector<double>(6, -1.0), std::vector<double>(6, 1.0)),
-                  /*time_limit=*/1000},
-          MujocoConfig{"walker2d.xml", /*frame_skip=*/4, kResetNoiseScale, ResetNoise::kUniform,
+                  options.time_limit},
+          MujocoConfig{"walker2d.xml", /*frame_skip=*/4, options.reset_noise_scale,
+                       ResetNoise::kUniform,
                        /*rne_post_constraint=*/false}) {}
 
 bool Walker2d::IsHealthy() const {

@@ -20,7 +20,7 @@ namespace qwr::envs {
 // The Walker2d-v4 two-legged walking task.
 class Walker2d : public MujocoEnv {
  public:
-  Walker2d();
+  explicit Walker2d(MujocoOptions options = kDefaultOptions);
 
   // Gym's is_healthy on the current simulator state.
   bool IsHealthy() const;
@@ -31,6 +31,8 @@ class Walker2d : public MujocoEnv {
   static constexpr double kHealthyZMin = 0.8, kHealthyZMax = 2.0;
   static constexpr double kHealthyAngleMin = -1.0, kHealthyAngleMax = 1.0;
   static constexpr double kResetNoiseScale = 5e-3;
+  // the registry\'s options: Gym\'s reset noise and the 1000-step time limit
+  static constexpr MujocoOptions kDefaultOptions{kResetNoiseScale, 1000};
   static constexpr double kVelocityClip = 10.0;
 
  protected:

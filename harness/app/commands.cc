@@ -106,6 +106,17 @@ void AddEnvs(CLI::App& app) {
       fmt::print("{} (suite {})\n  observation {}\n  actions {}\n  time limit {} steps\n",
                  spec.name, spec.suite, ShapeText(spec.obs_shape), spec.action.ToString(),
                  spec.time_limit);
+      const std::vector<core::ParamInfo> options = envs::DescribeEnvOptions(*name);
+      if (options.empty()) {
+        fmt::print("\noptions: none\n");
+        return 0;
+      }
+      // the options `--env-set` and a sweep entry's env_overrides take
+      fmt::print("\noptions (--env-set key=value; name, type, default, range: doc):\n");
+      for (const auto& p : options) {
+        fmt::print("  {:<18} {:<7} {:<8} {}: {}\n", p.name, p.type, p.default_value, p.range,
+                   p.doc);
+      }
       return 0;
     }
     fmt::print("{:<16} {:<8} {:<14} {:<22} {}\n", "name", "suite", "observation", "actions",
@@ -155,6 +166,7 @@ void AddAlgos(CLI::App& app) {
 // the text of the numeric flags of a command that trains, checked in Finish()
 struct RunFlagText {
   std::vector<std::string> sets;
+  std::vector<std::string> env_sets;
   std::string seed = "0";
   std::string steps;  // empty: the preset's budget
   std::string eval_episodes = "10";
@@ -169,6 +181,10 @@ void AddRunFlags(CLI::App* sub, harness::RunOptions& o, RunFlagText& t) {
   sub->add_option("--preset", o.preset, "named settings (see `qwr algos NAME`)")
       ->capture_default_str();
   sub->add_option("--set", t.sets, "override a parameter: key=value (repeatable)")
+      ->type_name("KEY=VALUE");
+  sub->add_option("--env-set", t.env_sets,
+                  "set an environment option: key=value (repeatable; see `qwr envs NAME`); one "
+                  "at its default leaves the run id unchanged")
       ->type_name("KEY=VALUE");
   sub->add_option("--seed", t.seed, "run seed, 0 to 2^63-1")
       ->capture_default_str()
@@ -212,6 +228,7 @@ void AddRunFlags(CLI::App* sub, harness::RunOptions& o, RunFlagText& t) {
 
 harness::RunOptions Finish(harness::RunOptions o, const RunFlagText& t) {
   for (const std::string& s : t.sets) o.overrides.push_back(core::ParseAssignment(s));
+  for (const std::string& s : t.env_sets) o.env_overrides.push_back(core::ParseAssignment(s));
   o.seed = ParseSeedFlag("--seed", t.seed);
   if (!t.steps.empty()) {
     o.budget_steps =

@@ -10,3 +10,9 @@ add_test(NAME "harness: --json, db ls filters, run-id prefixes and the long CSV 
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/machine_output.sh $<TARGET_FILE:qwr>)
 set_tests_properties("harness: --json, db ls filters, run-id prefixes and the long CSV are for programs"
                      PROPERTIES TIMEOUT 180 LABELS harness)
+
+# issue 24, item 6: environment options from --env-set and a sweep entry's env_overrides
+add_test(NAME "harness: env options are listed, validated, take effect and move the run id only off their defaults"
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/env_options.sh $<TARGET_FILE:qwr>)
+set_tests_properties("harness: env options are listed, validated, take effect and move the run id only off their defaults"
+                     PROPERTIES TIMEOUT 180 LABELS harness)

@@ -88,8 +88,10 @@ TEST_CASE("Expanding the same sweep twice gives the same cells and run ids") {
 TEST_CASE("Two cells that resolve to the same run are an error naming both") {
   // the resolver ignores presets, so both entries are the same run
   const Resolver ignore_preset = [](const std::string& algo, const std::string&,
-                                    const core::Overrides& o, const std::string& env,
-                                    uint64_t seed) { return FakeResolve(algo, "", o, env, seed); };
+                                    const core::Overrides& o, const core::Overrides& eo,
+                                    const std::string& env, uint64_t seed) {
+    return FakeResolve(algo, "", o, eo, env, seed);
+  };
   const Spec spec = ParseSpec(
       "name = \"d\"\nenvs = [\"A\"]\nseeds = 1\nbudget = 1\n"
       "[[entry]]\nlabel = \"one\"\nalgo = \"a\"\npreset = \"p\"\n"
@@ -102,9 +104,10 @@ TEST_CASE("Two cells that resolve to the same run are an error naming both") {
 
 TEST_CASE("A resolver error is reported at the entry that caused it") {
   const Resolver picky = [](const std::string& algo, const std::string& preset,
-                            const core::Overrides& o, const std::string& env, uint64_t seed) {
+                            const core::Overrides& o, const core::Overrides& eo,
+                            const std::string& env, uint64_t seed) {
     if (algo == "nope") throw core::UsageError("unknown algorithm 'nope'");
-    return FakeResolve(algo, preset, o, env, seed);
+    return FakeResolve(algo, preset, o, eo, env, seed);
   };
   const Spec spec = ParseSpec(
       "name = \"e\"\nenvs = [\"A\"]\nseeds = 1\nbudget = 1\n"
@@ -116,11 +119,47 @@ TEST_CASE("A resolver error is reported at the entry that caused it") {
                     "e.toml:8:1: entry 'bad' on A: unknown algorithm 'nope'");
 }
 
+TEST_CASE("An entry's env_overrides reach each of its cells and their run ids") {
+  const Spec spec = ParseSpec(
+      "name = \"e\"\nenvs = [\"A\", \"B\"]\nseeds = 1\nbudget = 1\n"
+      "[[entry]]\nlabel = \"plain\"\nalgo = \"a\"\n"
+      "[[entry]]\nlabel = \"short\"\nalgo = \"a\"\n"
+      "[entry.env_overrides]\ntime_limit = 50\nsticky_prob = 0.0\n",
+      "e.toml");
+  REQUIRE(spec.entries[1].env_overrides ==
+          core::Overrides{{"sticky_prob", "0"}, {"time_limit", "50"}});
+  const Plan plan = MakePlan(spec, FakeResolve);
+  REQUIRE(plan.cells.size() == 4);
+  for (int i = 0; i < 2; ++i) {
+    const Cell& plain = plan.cells[i];
+    const Cell& env_set = plan.cells[i + 2];
+    CHECK(plain.env_overrides.empty());
+    CHECK(env_set.env_overrides == spec.entries[1].env_overrides);
+    CHECK(env_set.env == plain.env);
+    CHECK(env_set.run_id != plain.run_id);
+    CHECK_THAT(env_set.settings, Catch::Contains("env.time_limit=50\n"));
+  }
+  // a manifest names env_overrides only for the cells that have some
+  const std::string manifest = ManifestText(plan);
+  size_t count = 0;
+  for (size_t at = manifest.find("env_overrides"); at != std::string::npos;
+       at = manifest.find("env_overrides", at + 1)) {
+    ++count;
+  }
+  CHECK(count == 2);
+  CHECK(ParseManifest(manifest, "m").cells[3].env_overrides == spec.entries[1].env_overrides);
+  CHECK_THROWS_WITH(ParseSpec("name = \"x\"\nenvs = [\"A\"]\nseeds = 1\nbudget = 1\n"
+                              "[[entry]]\nlabel = \"x\"\nalgo = \"a\"\nenv_overrides = 3\n",
+                              "x.toml"),
+                    Catch::Contains("'env_overrides' must be a table"));
+}
+
 TEST_CASE("A manifest round trip keeps every field, including awkward strings") {
   Plan plan = MakePlan(ParseSpec(kGridSweep, "g.toml"), FakeResolve);
   plan.cells[2].label = "quote \" backslash \\ tab \t unicode \xce\xbb";
   plan.cells[2].settings = "a=1\nb=two words\n\"c\"='3'\n";
   plan.cells[2].overrides.emplace_back("k = v", "x\ny");
+  plan.cells[4].env_overrides = {{"time_limit", "50"}, {"sticky_prob", "0"}};
   plan.cells[3].seed = 4000000000ULL;
   const Plan back = ParseManifest(ManifestText(plan), "m");
   CHECK(back.name == plan.name);
@@ -133,6 +172,7 @@ TEST_CASE("A manifest round trip keeps every field, including awkward strings") 
     CHECK(a.algo == b.algo);
     CHECK(a.preset == b.preset);
     CHECK(a.overrides == b.overrides);
+    CHECK(a.env_overrides == b.env_overrides);
     CHECK(a.env == b.env);
     CHECK(a.seed == b.seed);
     CHECK(a.budget_steps == b.budget_steps);
@@ -205,9 +245,10 @@ TEST_CASE("A sweep of more than 100,000 cells is refused with its count before a
   CHECK(CountCells(spec) == 400000000000LL);
   int resolved = 0;
   const Resolver counting = [&](const std::string& algo, const std::string& preset,
-                                const core::Overrides& o, const std::string& env, uint64_t seed) {
+                                const core::Overrides& o, const core::Overrides& eo,
+                                const std::string& env, uint64_t seed) {
     ++resolved;
-    return FakeResolve(algo, preset, o, env, seed);
+    return FakeResolve(algo, preset, o, eo, env, seed);
   };
   try {
     MakePlan(spec, counting);

@@ -356,6 +356,12 @@ TEST_CASE("A cell becomes a qwr run command line with its overrides as --set fla
   options.sweep = "quick";
   options.checkpoint_dir = "ck";
   CHECK(QwrRunCommand(c, options) == expected);
+  // environment options follow the overrides as --env-set flags (issue 24)
+  Cell with_env = c;
+  with_env.env_overrides = {{"reset_noise_scale", "0.1"}};
+  std::vector<std::string> env_expected = expected;
+  env_expected.insert(env_expected.begin() + 12, {"--env-set", "reset_noise_scale=0.1"});
+  CHECK(QwrRunCommand(with_env, options) == env_expected);
   // a sweep with --rerun-stale passes it on (issue 21)
   RunCommandOptions rerun = options;
   rerun.rerun_stale = true;

@@ -57,13 +57,16 @@ inline std::vector<std::string> Lines(const std::string& text) {
   return out;
 }
 
-// A resolver standing in for the algorithm registry: the settings text is the preset and the
-// overrides, one key=value line each; the run id is core::RunId of it.
+// A resolver standing in for the algorithm registry: the settings text is the preset, the
+// overrides and the env options (as env.key=value), one line each; the run id is core::RunId of
+// it.
 inline ResolvedCell FakeResolve(const std::string& algo, const std::string& preset,
-                                const core::Overrides& overrides, const std::string& env,
+                                const core::Overrides& overrides,
+                                const core::Overrides& env_overrides, const std::string& env,
                                 uint64_t seed) {
   std::string settings = "preset=" + preset + "\n";
   for (const auto& [k, v] : overrides) settings += k + "=" + v + "\n";
+  for (const auto& [k, v] : env_overrides) settings += "env." + k + "=" + v + "\n";
   return {settings, core::RunId(algo, settings, env, seed)};
 }
 

@@ -255,7 +255,7 @@ TEST_CASE("The final-score tables of a stored sweep match numpy's mean, std, med
 
 // `qwr report ARGS` with stdout and stderr in files; returns the exit code
 int Qwr(const std::string& args, const fs::path& dir) {
-  const std::string qwr = std::string(QWR_BINARY_DIR) + "/harness/app/qwr";
+  const std::string qwr = std::string(QWR_BINARY_DIR) + "/bin/qwr";
   REQUIRE(fs::exists(qwr));
   const std::string command = qwr + " report " + args + " > " + (dir / "stdout").string() + " 2> " +
                               (dir / "stderr").string();

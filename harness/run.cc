@@ -732,9 +732,12 @@ void CheckRunOptions(const RunOptions& options) {
 
 ResolvedRun ResolveRun(const RunOptions& options) {
   CheckRunOptions(options);
-  const auto env = envs::MakeEnv(options.env);
-  const algorithms::AlgoConfig config = algorithms::Resolve(
-      options.algo, options.preset, options.env, env->spec().suite, options.overrides);
+  const auto env = envs::MakeEnv(options.env, options.env_overrides);
+  algorithms::AlgoConfig config = algorithms::Resolve(options.algo, options.preset, options.env,
+                                                      env->spec().suite, options.overrides);
+  // the env options not at their defaults, after the algorithm's: none leaves the text (and the
+  // run id) what it was
+  config.settings += envs::EnvOptionsCanonical(options.env, options.env_overrides);
   // refused before anything is stored
   algorithms::CheckActionSpace(options.algo, options.env, env->spec().action);
   // a given budget is checked above; a preset's here

@@ -69,7 +69,6 @@ class Experiment {
   void Save(core::Writer& out) const;
   void Load(core::Reader& in);
 
-  void set_budget(int64_t budget_steps) { options_.budget_steps = budget_steps; }
   int iteration() const { return iteration_; }
   int64_t env_steps() const { return env_steps_; }
   const algorithms::Agent& agent() const { return *agent_; }
@@ -101,8 +100,8 @@ class Experiment {
   std::vector<float> dist_;
 };
 
-// The experiment of a resolved configuration: two instances of its env (training, evaluation),
-// its agent, and the loop settings of its canonical text.
+// The experiment of a resolved configuration: two instances of its env (training, evaluation)
+// built with the env options of its canonical text, its agent, and the loop settings of it.
 std::unique_ptr<Experiment> BuildExperiment(const algorithms::AlgoConfig& config, uint64_t seed,
                                             int64_t budget, int eval_episodes);
 

@@ -2,8 +2,6 @@
 // as it is written, and a damaged file is refused naming the file.
 #include "harness/checkpoint.h"
 
-#include <unistd.h>
-
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <memory>
@@ -16,28 +14,12 @@
 #include "core/provenance.h"
 #include "core/serialize.h"
 #include "harness/experiment.h"
+#include "tests/temp_dir.h"
 
 namespace qwr::harness {
 namespace {
 
-namespace fs = std::filesystem;
-
-class TempDir {
- public:
-  TempDir() {
-    std::string pattern = (fs::temp_directory_path() / "qwr_checkpoint_test_XXXXXX").string();
-    if (!mkdtemp(pattern.data())) throw std::runtime_error("mkdtemp failed");
-    path_ = pattern;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  std::string File(const std::string& name) const { return (fs::path(path_) / name).string(); }
-
- private:
-  std::string path_;
-};
+using qwr::testing::TempDir;
 
 constexpr const char* kRunId = "0123456789abcdef";
 
@@ -72,7 +54,7 @@ db::IterationRecord StagedRecord() {
 TEST_CASE("A checkpoint round trips the experiment, the run's totals and the staged iterations",
           "[harness][checkpoint]") {
   TempDir dir;
-  const std::string path = dir.File("run.ckpt");
+  const std::string path = dir / "run.ckpt";
   auto experiment = Fresh();
   experiment->RunIteration();
   CheckpointTotals totals;
@@ -149,7 +131,7 @@ TEST_CASE("Today's checkpoint format is read and written byte for byte as format
   file.U64(core::Hash64(payload.bytes()));
   file.Str(payload.bytes());
 
-  const std::string by_hand = dir.File("by_hand.ckpt");
+  const std::string by_hand = dir / "by_hand.ckpt";
   core::WriteFileAtomic(by_hand, file.bytes());
   auto restored = Fresh();
   const CheckpointTotals totals = ReadCheckpoint(by_hand, kRunId, Versions(), *restored);
@@ -159,7 +141,7 @@ TEST_CASE("Today's checkpoint format is read and written byte for byte as format
   CHECK(totals.staged.replace_at == 0);
   CHECK(totals.staged.records.empty());
 
-  const std::string written = dir.File("written.ckpt");
+  const std::string written = dir / "written.ckpt";
   WriteCheckpoint(written, kRunId, Versions(), *experiment, totals);
   CHECK(core::ReadFile(written) == file.bytes());
   uint64_t format = 0;
@@ -171,7 +153,7 @@ TEST_CASE("Today's checkpoint format is read and written byte for byte as format
 TEST_CASE("A truncated, corrupted or foreign checkpoint is refused with a message naming the file",
           "[harness][checkpoint]") {
   TempDir dir;
-  const std::string path = dir.File("run.ckpt");
+  const std::string path = dir / "run.ckpt";
   auto experiment = Fresh();
   experiment->RunIteration();
   WriteCheckpoint(path, kRunId, Versions(), *experiment, CheckpointTotals{});

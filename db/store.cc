@@ -15,6 +15,7 @@
 #include <utility>
 
 #include "core/error.h"
+#include "core/hash.h"
 #include "core/process.h"
 #include "core/serialize.h"
 #include "core/strings.h"
@@ -312,6 +313,7 @@ class Store::Stmt {
     return p ? std::string(p, n) : std::string();
   }
   int Columns() { return sqlite3_column_count(stmt_); }
+  sqlite3_stmt* raw() { return stmt_; }
   std::string ColumnName(int col) { return sqlite3_column_name(stmt_, col); }
 
  private:
@@ -1019,6 +1021,61 @@ std::vector<StatRecord> Store::ArchivedIterationStats(const std::string& run_id,
 std::vector<EpisodeRecord> Store::ArchivedEpisodes(const std::string& run_id,
                                                    const std::string& archive) {
   return schema_ < 3 ? std::vector<EpisodeRecord>{} : ReadEpisodes(run_id, &archive);
+}
+
+uint64_t Store::FoldRows(uint64_t digest, const std::string& run_id, int64_t first, int64_t last) {
+  // the tables' columns but run_id in schema order, and their primary-key orders
+  struct Table {
+    const char* name;
+    const char* columns;
+    const char* order;
+    int reals;  // bit mask of the REAL columns
+  };
+  static constexpr Table kTables[] = {
+      {"iterations", "iteration, env_steps, wall_seconds, cpu_seconds, recorded", "iteration",
+       0b11100},
+      {"evals", "iteration, env_steps, mean_return, std_return, episodes, wall_seconds",
+       "env_steps", 0b101100},
+      {"iteration_stats", "iteration, env_steps, key, value", "iteration, key", 0b1000},
+      {"episodes", "iteration, episode, env_steps, return, length", "episode", 0b1000},
+  };
+  std::map<int64_t, core::Writer> rows;
+  for (size_t t = 0; t < std::size(kTables); ++t) {
+    const Table& table = kTables[t];
+    Stmt s = Prepare(fmt::format(
+        "SELECT {} FROM {} WHERE run_id = ?1 AND iteration BETWEEN ?2 AND ?3 ORDER BY {}",
+        table.columns, table.name, table.order));
+    s.Bind(1, run_id).Bind(2, first).Bind(3, last);
+    while (s.Step()) {
+      core::Writer& out = rows[s.Int(0)];
+      out.U8(static_cast<uint8_t>(t + 1));
+      for (int c = 0; c < s.Columns(); ++c) {
+        if ((table.reals >> c & 1) != 0) {
+          out.U8(s.IsNull(c) ? 0 : 1);
+          if (!s.IsNull(c)) out.F64(s.Real(c));
+        } else if (sqlite3_column_type(s.raw(), c) == SQLITE_TEXT) {
+          out.Str(s.Text(c));
+        } else {
+          out.I64(s.Int(c));
+        }
+      }
+    }
+  }
+  for (const auto& [iteration, bytes] : rows) {
+    core::Writer next;
+    next.U64(digest);
+    next.Raw(bytes.bytes().data(), bytes.bytes().size());
+    digest = core::Hash64(next.bytes());
+  }
+  return digest;
+}
+
+uint64_t Store::RowsDigest(const std::string& run_id, int64_t through) {
+  return FoldRows(kEmptyRowsDigest, run_id, std::numeric_limits<int64_t>::min(), through);
+}
+
+uint64_t Store::ExtendRowsDigest(uint64_t digest, const std::string& run_id, int64_t iteration) {
+  return FoldRows(digest, run_id, iteration, iteration);
 }
 
 std::vector<IterationRow> Store::Iterations(const std::string& run_id) {

@@ -36,6 +36,9 @@ namespace qwr::db {
 // History: 1 the initial schema; 2 sweep membership (sweep_runs); 3 archive tables (archived_*).
 inline constexpr int kSchemaVersion = 3;
 
+// The RowsDigest of a run with no stored rows.
+inline constexpr uint64_t kEmptyRowsDigest = 0x717772726f777331;  // "qwrrows1"
+
 // Life cycle of a run.
 enum class RunStatus { kPending, kRunning, kDone, kFailed, kDiverged, kInterrupted };
 
@@ -317,6 +320,22 @@ class Store {
   // and rolls the run's env_steps, iterations, wall and CPU seconds back to that iteration's.
   void DeleteAfterIteration(const std::string& run_id, int64_t iteration);
 
+  // The digest of a run's stored rows through iteration `through` (every row of `iterations`,
+  // `evals`, `iteration_stats` and `episodes` with iteration <= through): a running hash, so
+  // that a checkpoint can name exactly the rows it was written after.
+  //   D_0 = kEmptyRowsDigest; D_i = core::Hash64(D_{i-1} as 8 little-endian bytes, then the
+  //   rows of iteration i in core::Writer encoding: per table in the order iterations, evals,
+  //   iteration_stats, episodes, each row in primary-key order as a table tag byte (1 to 4)
+  //   followed by its columns but run_id in schema order, integers as I64, text as Str, a
+  //   REAL as U8(1) + F64 bits or U8(0) for NULL (NaN)).
+  // An iteration with no rows at all leaves the digest unchanged. Deterministic: it depends
+  // only on the stored values, not on the connection, the platform's SQLite or the time.
+  uint64_t RowsDigest(const std::string& run_id, int64_t through);
+
+  // `digest` (the RowsDigest through iteration - 1) extended by the rows of `iteration`: what
+  // a trainer keeps after each recorded iteration without hashing the run's rows again.
+  uint64_t ExtendRowsDigest(uint64_t digest, const std::string& run_id, int64_t iteration);
+
   // Reads for reports, ordered by their primary keys.
   std::vector<EvalRecord> Evals(const std::string& run_id);
   std::vector<StatRecord> IterationStats(const std::string& run_id);
@@ -378,6 +397,8 @@ class Store {
   void Migrate();
   void CheckReadable();
   void MergeOne(const std::string& shard, const std::string& alias);
+  // folds the rows of iterations first..last into `digest` (RowsDigest)
+  uint64_t FoldRows(uint64_t digest, const std::string& run_id, int64_t first, int64_t last);
   RunRecord ReadRun(Stmt& stmt);
   // a run's rows of evals, iteration_stats or episodes; with an archive, of its archived_ twin
   std::vector<EvalRecord> ReadEvals(const std::string& run_id, const std::string* archive);

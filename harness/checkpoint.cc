@@ -11,7 +11,7 @@
 namespace qwr::harness {
 namespace {
 
-// What follows the format in a checkpoint of format 4 or 5 (inside the checksummed payload), 3
+// What follows the format in a checkpoint of format 4 to 6 (inside the checksummed payload), 3
 // or 2 (directly, without staged iterations; 2 also without the backend), read into `experiment`.
 CheckpointTotals ReadBody(core::Reader& in, const std::string& run_id, uint64_t format,
                           const core::ResultsVersions& current, Experiment& experiment) {
@@ -46,6 +46,11 @@ CheckpointTotals ReadBody(core::Reader& in, const std::string& run_id, uint64_t 
                     backend, nn::GemmBackendString()));
   }
   if (format >= 4) totals.staged = ReadStaged(in);
+  if (format >= 6) {
+    in.Tag("rows");
+    totals.stored_iterations = in.I64();
+    totals.rows_digest = in.U64();
+  }
   experiment.Load(in);
   if (!in.AtEnd()) in.Fail("trailing bytes after the experiment state");
   return totals;
@@ -127,8 +132,8 @@ Staged ReadStaged(core::Reader& in) {
 }
 
 // magic and format, a checksum of the payload, then the payload: the run it belongs to, the
-// version that wrote it, the run's totals, the staged iterations of a restart and the whole
-// experiment state
+// version that wrote it, the run's totals, the staged iterations of a restart, the stored rows
+// it belongs with and the whole experiment state
 void WriteCheckpoint(const std::string& path, const std::string& run_id,
                      const core::ResultsVersions& versions, const Experiment& experiment,
                      const CheckpointTotals& totals) {
@@ -140,6 +145,9 @@ void WriteCheckpoint(const std::string& path, const std::string& run_id,
   payload.F64(totals.cpu_seconds);
   payload.Str(nn::GemmBackendString());
   WriteStaged(payload, totals.staged);
+  payload.Tag("rows");
+  payload.I64(totals.stored_iterations.value_or(0));
+  payload.U64(totals.rows_digest);
   experiment.Save(payload);
   core::Writer out;
   out.Tag(kCheckpointMagic);
@@ -183,10 +191,10 @@ std::string CheckpointPayload(std::string_view bytes, const std::string& source,
     throw core::RuntimeError(source + " is not a qwr checkpoint");
   }
   const uint64_t format = in.U64();
-  if (format != kCheckpointFormat && format != 4) {
+  if (format != kCheckpointFormat && format != 5 && format != 4) {
     // format 1 predates the results version: its runs computed results version 1
-    in.Fail(fmt::format("checkpoint format {} is not this build's format {} (or 4){}", format,
-                        kCheckpointFormat,
+    in.Fail(fmt::format("checkpoint format {} is not this build's format {} (or 5, 4, 3, 2){}",
+                        format, kCheckpointFormat,
                         format == 1 ? " (it was written under results version 1, which this "
                                       "binary does not compute; a run is resumed only under its "
                                       "own results versions)"

@@ -6,6 +6,7 @@
 #define QWR_HARNESS_CHECKPOINT_H_
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -24,7 +25,10 @@ inline constexpr std::string_view kCheckpointMagic = "qwr-checkpoint";
 //    iterations a restart has trained but not yet stored (formats 2 and 3 are still read)
 // 5: the run's results versions per component (core::ResultsVersions::Text) instead of the one
 //    results version (format 4 is still read: its number stands for every component)
-inline constexpr uint64_t kCheckpointFormat = 5;
+// 6: the database rows the checkpoint belongs with: how many iterations the run's database held
+//    when it was written and their db::Store::RowsDigest (formats 5 and 4 are still read: they
+//    carry neither, and are matched to the database by their iteration count alone)
+inline constexpr uint64_t kCheckpointFormat = 6;
 
 // What runs were computed with before the GEMM backend was recorded (format-2 checkpoints,
 // provenance without gemm_backend=): every build before the backend existed.
@@ -45,6 +49,11 @@ Staged ReadStaged(core::Reader& in);
 struct CheckpointTotals {
   double wall_seconds = 0, cpu_seconds = 0;
   Staged staged;
+  // the stored rows the checkpoint was written after: the iterations the run's database held
+  // (a staging restart's: those of the attempt it replaces) and their db::Store::RowsDigest;
+  // unset in a checkpoint before format 6
+  std::optional<int64_t> stored_iterations;
+  uint64_t rows_digest = db::kEmptyRowsDigest;
 };
 
 // Writes the checkpoint of `run_id` atomically (core::WriteFileAtomic) in today's format.
@@ -52,14 +61,14 @@ void WriteCheckpoint(const std::string& path, const std::string& run_id,
                      const core::ResultsVersions& versions, const Experiment& experiment,
                      const CheckpointTotals& totals);
 
-// Loads a checkpoint (today's format, 4, or the unchecksummed 3 and 2) into `experiment` and
+// Loads a checkpoint (today's format, 5, 4, or the unchecksummed 3 and 2) into `experiment` and
 // returns its totals; core::RuntimeError naming `path` if it is damaged or belongs to another
 // run, results versions or GEMM backend.
 CheckpointTotals ReadCheckpoint(const std::string& path, const std::string& run_id,
                                 const core::ResultsVersions& current, Experiment& experiment);
 
 // Checks a checkpoint's envelope (magic, format, checksum of the payload) and returns the
-// payload (and, if `format` is given, stores the format there: 4 or 5); core::RuntimeError
+// payload (and, if `format` is given, stores the format there: 4, 5 or 6); core::RuntimeError
 // naming `source` otherwise. Exposed for the fuzz target.
 std::string CheckpointPayload(std::string_view bytes, const std::string& source,
                               uint64_t* format = nullptr);

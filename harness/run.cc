@@ -376,6 +376,72 @@ struct StartState {
   bool staging() const { return totals.staged.replace_at > 0; }
 };
 
+// The stored rows of the run, as a checkpoint is matched against them.
+struct StoredRows {
+  int64_t iterations = 0;  // the last stored iteration (0: none)
+  uint64_t digest = db::kEmptyRowsDigest;
+};
+
+StoredRows ReadStoredRows(db::Store& store, const std::string& run_id) {
+  const std::vector<db::IterationRow> rows = store.Iterations(run_id);
+  StoredRows out;
+  out.iterations = rows.empty() ? 0 : rows.back().iteration;
+  out.digest = store.RowsDigest(run_id, out.iterations);
+  return out;
+}
+
+// A checkpoint is used only with the database rows it was written after: the iterations it has
+// trained (a restart that has not caught up: the iterations of the attempt it replaces) are the
+// ones stored, and (format 6) their digest is the one it records. The one exception is the
+// iteration a kill between recording it and writing its checkpoint leaves stored: one iteration
+// past the checkpoint, whose rows are then redone from it. Anything else (an older checkpoint, one
+// of another database, a database restored from a backup) is refused with core::RuntimeError
+// naming both sides; nothing stored is changed by it. Sets `totals` to the stored rows it matched.
+void MatchCheckpoint(db::Store& store, const RunOptions& options, const ResolvedRun& r,
+                     const std::string& path, const Experiment& experiment,
+                     CheckpointTotals& totals) {
+  const StoredRows stored = ReadStoredRows(store, r.run_id);
+  const bool staging = totals.staged.replace_at > 0;
+  const int64_t at = experiment.iteration();
+  // the iterations the checkpoint says the database holds
+  const int64_t expected = staging ? totals.stored_iterations.value_or(stored.iterations) : at;
+  std::string why;
+  if (stored.iterations != expected && (staging || stored.iterations != at + 1)) {
+    why = fmt::format("the checkpoint {} after {} stored iteration{}, the database holds {}",
+                      staging ? "was written by a restart" : "was written", expected,
+                      expected == 1 ? "" : "s", stored.iterations);
+  } else if (totals.stored_iterations) {
+    const uint64_t digest =
+        stored.iterations == expected ? stored.digest : store.RowsDigest(r.run_id, expected);
+    if (*totals.stored_iterations != expected) {
+      why = fmt::format("the checkpoint is at iteration {} but records {} stored iterations", at,
+                        *totals.stored_iterations);
+    } else if (digest != totals.rows_digest) {
+      why = fmt::format(
+          "both have {} iteration{}, but the stored rows differ from those the checkpoint was "
+          "written after (rows digest {} in the database, {} in the checkpoint): the checkpoint "
+          "belongs to another database or another attempt of the run",
+          expected, expected == 1 ? "" : "s", core::Hex64(digest), core::Hex64(totals.rows_digest));
+    }
+  }
+  if (!why.empty()) {
+    throw core::RuntimeError(fmt::format(
+        "checkpoint {} does not belong with the stored results of run {} in {}: {}; nothing "
+        "stored was changed. Pass --checkpoint-dir with the folder of this database's own "
+        "checkpoint, or --restart to train the run again from scratch (the stored results stay "
+        "until the new attempt reaches their env steps; then they are replaced in one "
+        "transaction)",
+        path, r.run_id, options.db_path, why));
+  }
+  if (!staging) {
+    totals.stored_iterations = at;
+    totals.rows_digest = stored.iterations == at ? stored.digest : store.RowsDigest(r.run_id, at);
+  } else {
+    totals.stored_iterations = stored.iterations;
+    totals.rows_digest = stored.digest;
+  }
+}
+
 // Restores the run from its checkpoint, or (--restart) starts it from scratch unless a restart
 // in progress is continued. A refused checkpoint changes nothing stored but the status of a run
 // that was not done, which is marked failed.
@@ -391,8 +457,12 @@ StartState RestoreOrRestart(db::Store& store, const RunOptions& options, const R
       try {
         if (!read_from.empty()) {
           start.totals = ReadCheckpoint(read_from, r.run_id, start.versions, *start.experiment);
+          if (start.staging()) {
+            MatchCheckpoint(store, options, r, read_from, *start.experiment, start.totals);
+          }
         }
       } catch (const core::RuntimeError& e) {
+        start.totals = CheckpointTotals{};
         std::fprintf(stderr, "--restart: not resuming from %s: %s\n", read_from.c_str(), e.what());
       }
       if (!start.staging()) {
@@ -400,9 +470,13 @@ StartState RestoreOrRestart(db::Store& store, const RunOptions& options, const R
         start.totals = CheckpointTotals{};
         if (run.has_rows)
           start.totals.staged.replace_at = std::max<int64_t>(run.stored.env_steps, 1);
+        MatchCheckpoint(store, options, r, "(none: restarting)", *start.experiment, start.totals);
       }
     } else if (!read_from.empty()) {
       start.totals = ReadCheckpoint(read_from, r.run_id, start.versions, *start.experiment);
+      MatchCheckpoint(store, options, r, read_from, *start.experiment, start.totals);
+    } else {
+      MatchCheckpoint(store, options, r, "(none)", *start.experiment, start.totals);
     }
   } catch (const std::exception& e) {
     if (!run.was_done) {
@@ -618,13 +692,19 @@ class Training {
       staged.records.push_back(std::move(rec));
       if (staged.records.back().env_steps >= staged.replace_at || start_.experiment->Done()) {
         store_.ReplaceIterations(r_.run_id, staged.records);
+        const int64_t last = staged.records.back().iteration;
         staged = Staged{};
+        start_.totals.stored_iterations = last;
+        start_.totals.rows_digest = store_.RowsDigest(r_.run_id, last);
         store_.SetStatus(r_.run_id, db::RunStatus::kRunning, "restarted");
       } else if (!store_.Heartbeat(r_.run_id, lease_.host(), lease_.pid())) {
         throw db::LeaseLost("the lease was taken over");
       }
     } else {
       store_.RecordIteration(r_.run_id, rec);
+      start_.totals.rows_digest =
+          store_.ExtendRowsDigest(start_.totals.rows_digest, r_.run_id, rec.iteration);
+      start_.totals.stored_iterations = rec.iteration;
     }
     start_.totals.wall_seconds = wall;
     start_.totals.cpu_seconds = cpu;

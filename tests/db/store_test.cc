@@ -972,5 +972,66 @@ TEST_CASE("LongCsv writes every number as one tidy row, sorted by label, env and
   CHECK(Store::Open(TempDir("long-empty") + "/qwr.db").LongCsv() == header);
 }
 
+// issue 26: the digest a checkpoint records of the rows it was written after
+TEST_CASE("RowsDigest is a running hash of a run's stored rows, pinned, and sees any changed value",
+          "[db][issue26]") {
+  const std::string dir = TempDir("rows-digest");
+  FakeClock clock;
+  StoreOptions options;
+  options.clock = [&clock] { return clock.now; };
+  Store store = Store::Open(dir + "/qwr.db", options);
+  const RunRecord run = MakeRun("ChainGrid", 1);
+  store.UpsertRun(run);
+  CHECK(store.RowsDigest(run.run_id, 0) == kEmptyRowsDigest);
+  CHECK(store.RowsDigest(run.run_id, 5) == kEmptyRowsDigest);
+  uint64_t running = kEmptyRowsDigest;
+  std::vector<uint64_t> through;
+  for (int64_t k = 1; k <= 3; ++k) {
+    IterationRecord it = MakeIteration(k);
+    if (k == 2) it.eval->mean_return = NAN;  // stored as NULL
+    store.RecordIteration(run.run_id, it);
+    running = store.ExtendRowsDigest(running, run.run_id, k);
+    through.push_back(running);
+    CHECK(store.RowsDigest(run.run_id, k) == running);
+    clock.now += 1;
+  }
+  // a prefix's digest ignores later iterations, and every prefix differs
+  CHECK(store.RowsDigest(run.run_id, 1) == through[0]);
+  CHECK(store.RowsDigest(run.run_id, 2) == through[1]);
+  CHECK(through[0] != kEmptyRowsDigest);
+  CHECK(through[0] != through[1]);
+  CHECK(through[1] != through[2]);
+  // pinned: the encoding documented in store.h must not change under a stored checkpoint
+  CHECK(core::Hex64(through[2]) == "0f65cba34078141b");
+  // the same rows in another database (a merge copies them) give the same digest
+  const std::string merged = dir + "/merged.db";
+  Store target = Store::Open(merged);
+  target.Merge({dir + "/qwr.db"});
+  CHECK(target.RowsDigest(run.run_id, 3) == through[2]);
+  // a value changed in any table changes the digest from that iteration on
+  for (const char* sql :
+       {"UPDATE iterations SET cpu_seconds = 7 WHERE iteration = 2",
+        "UPDATE evals SET std_return = 2 WHERE iteration = 2",
+        "UPDATE iteration_stats SET value = 1e-300 WHERE iteration = 2 AND key = 'actor_loss'",
+        "UPDATE episodes SET length = 999 WHERE iteration = 2",
+        "DELETE FROM episodes WHERE iteration = 2"}) {
+    INFO(sql);
+    const std::string copy = dir + "/copy.db";
+    fs::remove(copy);
+    Store::Open(copy).Merge({dir + "/qwr.db"});
+    RawExec(copy, sql);
+    Store changed = Store::Open(copy);
+    CHECK(changed.RowsDigest(run.run_id, 1) == through[0]);
+    CHECK(changed.RowsDigest(run.run_id, 2) != through[1]);
+    CHECK(changed.RowsDigest(run.run_id, 3) != through[2]);
+  }
+  // another run's rows are not part of it
+  RunRecord other = MakeRun("ChainGrid", 2);
+  store.UpsertRun(other);
+  store.RecordIteration(other.run_id, MakeIteration(1));
+  CHECK(store.RowsDigest(run.run_id, 3) == through[2]);
+  CHECK(store.RowsDigest(other.run_id, 1) != through[0]);
+}
+
 }  // namespace
 }  // namespace qwr::db

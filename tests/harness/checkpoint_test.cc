@@ -124,13 +124,10 @@ TEST_CASE("A checkpoint round trips the experiment, the run's totals and the sta
   CHECK_FALSE(back.records[0].eval.has_value());
 }
 
-TEST_CASE("Today's checkpoint format is read and written byte for byte as format 5",
-          "[harness][checkpoint]") {
-  TempDir dir;
-  auto experiment = Fresh();
-  experiment->RunIteration();
-  // format 5 spelled out: magic, format, checksum of the payload, the payload (run id, code
-  // version, results versions, wall and CPU seconds, GEMM backend, staged iterations, state)
+// A checkpoint spelled out byte by byte: magic, format, checksum of the payload, the payload (run
+// id, code version, results versions, wall and CPU seconds, GEMM backend, staged iterations,
+// from format 6 the stored rows it belongs with, the state).
+std::string CheckpointBytes(uint64_t format, const std::string& state, std::string* payload_out) {
   core::Writer payload;
   payload.Str(kRunId);
   payload.Str(core::VersionString());
@@ -141,16 +138,32 @@ TEST_CASE("Today's checkpoint format is read and written byte for byte as format
   payload.Str("staged");
   payload.I64(0);
   payload.U64(0);
-  const std::string state = StateOf(*experiment);
+  if (format >= 6) {
+    payload.Str("rows");
+    payload.I64(1);
+    payload.U64(0x0123456789abcdefULL);
+  }
   payload.Raw(state.data(), state.size());
   core::Writer file;
   file.Str("qwr-checkpoint");
-  file.U64(5);
+  file.U64(format);
   file.U64(core::Hash64(payload.bytes()));
   file.Str(payload.bytes());
+  if (payload_out != nullptr) *payload_out = payload.bytes();
+  return file.bytes();
+}
+
+TEST_CASE("Today's checkpoint format is read and written byte for byte as format 6",
+          "[harness][checkpoint]") {
+  TempDir dir;
+  auto experiment = Fresh();
+  experiment->RunIteration();
+  const std::string state = StateOf(*experiment);
+  std::string payload;
+  const std::string bytes = CheckpointBytes(6, state, &payload);
 
   const std::string by_hand = dir.File("by_hand.ckpt");
-  core::WriteFileAtomic(by_hand, file.bytes());
+  core::WriteFileAtomic(by_hand, bytes);
   auto restored = Fresh();
   const CheckpointTotals totals = ReadCheckpoint(by_hand, kRunId, Versions(), *restored);
   CHECK(StateOf(*restored) == state);
@@ -158,14 +171,34 @@ TEST_CASE("Today's checkpoint format is read and written byte for byte as format
   CHECK(totals.cpu_seconds == 2.5);
   CHECK(totals.staged.replace_at == 0);
   CHECK(totals.staged.records.empty());
+  CHECK(totals.stored_iterations == std::optional<int64_t>(1));
+  CHECK(totals.rows_digest == 0x0123456789abcdefULL);
 
   const std::string written = dir.File("written.ckpt");
   WriteCheckpoint(written, kRunId, Versions(), *experiment, totals);
-  CHECK(core::ReadFile(written) == file.bytes());
+  CHECK(core::ReadFile(written) == bytes);
   uint64_t format = 0;
-  CHECK(CheckpointPayload(file.bytes(), written, &format) == payload.bytes());
+  CHECK(CheckpointPayload(bytes, written, &format) == payload);
   CHECK(format == kCheckpointFormat);
-  CHECK(kCheckpointFormat == 5);
+  CHECK(kCheckpointFormat == 6);
+}
+
+TEST_CASE("A format-5 checkpoint (the campaign's in flight) is read, without stored rows",
+          "[harness][checkpoint][issue26]") {
+  TempDir dir;
+  auto experiment = Fresh();
+  experiment->RunIteration();
+  const std::string state = StateOf(*experiment);
+  const std::string path = dir.File("five.ckpt");
+  core::WriteFileAtomic(path, CheckpointBytes(5, state, nullptr));
+  auto restored = Fresh();
+  const CheckpointTotals totals = ReadCheckpoint(path, kRunId, Versions(), *restored);
+  CHECK(StateOf(*restored) == state);
+  CHECK(totals.wall_seconds == 3.5);
+  CHECK_FALSE(totals.stored_iterations.has_value());
+  uint64_t format = 0;
+  CheckpointPayload(core::ReadFile(path), path, &format);
+  CHECK(format == 5);
 }
 
 TEST_CASE("A truncated, corrupted or foreign checkpoint is refused with a message naming the file",
@@ -217,11 +250,11 @@ TEST_CASE("A truncated, corrupted or foreign checkpoint is refused with a messag
     const std::string rest = bytes.substr(bytes.size() - in.Remaining());
     core::Writer other;
     other.Tag(kCheckpointMagic);
-    other.U64(6);
+    other.U64(7);
     other.Raw(rest.data(), rest.size());
     const std::string message = refused(other.bytes(), kRunId);
     CHECK_THAT(message, Catch::Contains(path));
-    CHECK_THAT(message, Catch::Contains("checkpoint format 6 is not this build's format 5"));
+    CHECK_THAT(message, Catch::Contains("checkpoint format 7 is not this build's format 6"));
   }
 }
 

@@ -206,10 +206,12 @@ std::string CheckpointOf(const std::string& db, const std::string& run_id) {
 
 // The experiment state of a checkpoint: the payload (harness::CheckpointPayload checks its
 // envelope and checksum) after the run id, code and results versions, wall and CPU seconds, the
-// GEMM backend and the staged section (which must be empty: nothing is staged once a run is
-// done).
+// GEMM backend, the staged section (which must be empty: nothing is staged once a run is
+// done) and, from format 6, the stored rows it belongs with (their digest covers wall and
+// recorded times, which differ between equal runs).
 std::string CheckpointState(const std::string& path) {
-  const std::string payload = CheckpointPayload(core::ReadFile(path), path);
+  uint64_t format = 0;
+  const std::string payload = CheckpointPayload(core::ReadFile(path), path, &format);
   core::Reader in(payload, path);
   const std::string run_id = in.Str();
   const std::string version = in.Str();
@@ -220,14 +222,15 @@ std::string CheckpointState(const std::string& path) {
   in.Tag("staged");
   CHECK(in.I64() == 0);
   CHECK(in.U64() == 0);
+  const size_t rows = format >= 6 ? (8 + 4) + 16 : 0;
   const size_t header = (8 + run_id.size()) + (8 + version.size()) + (8 + results_versions.size()) +
-                        16 + (8 + backend.size()) + (8 + 6) + 16;
+                        16 + (8 + backend.size()) + (8 + 6) + 16 + rows;
   REQUIRE(payload.size() > header);
   return payload.substr(header);
 }
 
 // A checkpoint file around `payload` (what the harness writes: magic, format, checksum).
-std::string CheckpointFile(const std::string& payload, uint64_t format = 5) {
+std::string CheckpointFile(const std::string& payload, uint64_t format = 6) {
   core::Writer out;
   out.Tag("qwr-checkpoint");
   out.U64(format);
@@ -910,6 +913,9 @@ TEST_CASE("A checkpoint of another run or a truncated checkpoint exits 1 and rec
     const size_t rest_at = (8 + run_id.size()) + (8 + version.size()) +
                            (8 + results_versions.size()) + 16 + (8 + backend.size());
     const std::string rest = payload.substr(rest_at);
+    // formats 4 and 5: without the stored rows (after the empty staged section)
+    constexpr size_t kStaged = (8 + 6) + 16, kRows = (8 + 4) + 16;
+    const std::string legacy_rest = rest.substr(0, kStaged) + rest.substr(kStaged + kRows);
     // kComponent: the algorithm's version differs; kLegacy*: format 4's one number, which stands
     // for every component (this binary's core version resumes, another does not)
     enum Change { kComponent, kLegacyOther, kFormat, kCodeVersion, kBackend, kLegacySame };
@@ -930,10 +936,14 @@ TEST_CASE("A checkpoint of another run or a truncated checkpoint exits 1 and rec
       out.F64(wall);
       out.F64(cpu);
       out.Str(change == kBackend ? "eigen 0.0 -march=other threads=1" : backend);
-      out.Raw(rest.data(), rest.size());
-      const std::string file = CheckpointFile(out.bytes(), /*format=*/change == kFormat ? 6
+      if (legacy) {
+        out.Raw(legacy_rest.data(), legacy_rest.size());
+      } else {
+        out.Raw(rest.data(), rest.size());
+      }
+      const std::string file = CheckpointFile(out.bytes(), /*format=*/change == kFormat ? 7
                                                            : legacy                     ? 4
-                                                                                        : 5);
+                                                                                        : 6);
       core::WriteFileAtomic(ckpt_a, file);
       const Outcome again = RunQwr(QwrArgs(db, 1000, /*seed=*/1), dir);
       INFO(again.err);
@@ -1603,4 +1613,160 @@ TEST_CASE("Labels with control characters reach neither the terminal nor the SVG
   REQUIRE(csv.exit_code == 0);
 }
 
+}  // namespace qwr::harness
+
+// issue 26, items 1 and 2: a checkpoint is used only with the stored rows it was written after
+
+namespace qwr::harness {
+namespace {
+
+// The checkpoint file a run writes into `dir`.
+std::string CkptIn(const std::string& dir, const std::string& run_id) {
+  return (fs::path(dir) / (run_id + ".ckpt")).string();
+}
+
+TEST_CASE("An older checkpoint is refused and deletes no stored row",
+          "[harness][cli][resume][issue26]") {
+  TempDir dir;
+  const std::string db = dir / "x.sqlite", ckpts = dir / "ckpts", old = dir / "old";
+  const std::string run_id = QwrRunId();
+  REQUIRE(RunQwr(With(QwrArgs(db, 1000), {"--checkpoint-dir", ckpts}), dir).exit_code == 0);
+  fs::create_directories(old);
+  fs::copy_file(CkptIn(ckpts, run_id), CkptIn(old, run_id));
+  REQUIRE(RunQwr(With(QwrArgs(db, 3000), {"--checkpoint-dir", ckpts}), dir).exit_code == 0);
+  const std::vector<double> recorded = RecordedTimes(db, run_id);
+  REQUIRE(recorded.size() == 6);
+  const RunResults before = ReadResults(db, run_id);
+
+  const Outcome refused = RunQwr(With(QwrArgs(db, 4000), {"--checkpoint-dir", old}), dir);
+  INFO(refused.err);
+  CHECK(refused.exit_code == 1);
+  CHECK_THAT(refused.err,
+             Catch::Contains("does not belong with the stored results of run " + run_id));
+  CHECK_THAT(refused.err, Catch::Contains("after 2 stored iterations, the database holds 6"));
+  CHECK_THAT(refused.err, Catch::Contains("--restart"));
+  CHECK(RecordedTimes(db, run_id) == recorded);
+  RequireSame(ReadResults(db, run_id), before);
+  const std::optional<db::RunRecord> run = ReadRun(db, run_id);
+  REQUIRE(run);
+  CHECK(run->status == db::RunStatus::kDone);
+  CHECK(run->env_steps == 3000);
+  // the run's own checkpoint still extends it
+  const Outcome extended = RunQwr(With(QwrArgs(db, 4000), {"--checkpoint-dir", ckpts}), dir);
+  INFO(extended.err);
+  REQUIRE(extended.exit_code == 0);
+  const std::vector<double> after = RecordedTimes(db, run_id);
+  REQUIRE(after.size() == 8);
+  CHECK(std::vector<double>(after.begin(), after.begin() + 6) == recorded);
+}
+
+TEST_CASE("A checkpoint of another database with no rows is refused, and --restart trains it",
+          "[harness][cli][resume][issue26]") {
+  TempDir dir;
+  const std::string db1 = dir / "db1.sqlite", db2 = dir / "db2.sqlite", shared = dir / "shared";
+  const std::string run_id = QwrRunId();
+  REQUIRE(RunQwr(With(QwrArgs(db1, 1000), {"--checkpoint-dir", shared}), dir).exit_code == 0);
+  const Outcome refused = RunQwr(With(QwrArgs(db2, 2000), {"--checkpoint-dir", shared}), dir);
+  INFO(refused.err);
+  CHECK(refused.exit_code == 1);
+  CHECK_THAT(refused.err, Catch::Contains("after 2 stored iterations, the database holds 0"));
+  CHECK(RecordedTimes(db2, run_id).empty());
+  REQUIRE(ReadRun(db2, run_id));
+  CHECK(ReadRun(db2, run_id)->status != db::RunStatus::kDone);
+  const Outcome restarted =
+      RunQwr(With(QwrArgs(db2, 2000), {"--checkpoint-dir", shared, "--restart"}), dir);
+  INFO(restarted.err);
+  REQUIRE(restarted.exit_code == 0);
+  CHECK(RecordedTimes(db2, run_id).size() == 4);
+  CHECK(ReadRun(db2, run_id)->status == db::RunStatus::kDone);
+}
+
+TEST_CASE("A checkpoint ahead of a database restored from a backup is refused",
+          "[harness][cli][resume][issue26]") {
+  TempDir dir;
+  const std::string db = dir / "x.sqlite", backup = dir / "backup.sqlite";
+  const std::string run_id = QwrRunId();
+  REQUIRE(RunQwr(QwrArgs(db, 1000), dir).exit_code == 0);
+  REQUIRE_FALSE(fs::exists(db + "-wal"));
+  fs::copy_file(db, backup);
+  REQUIRE(RunQwr(QwrArgs(db, 2000), dir).exit_code == 0);
+  fs::copy_file(backup, db, fs::copy_options::overwrite_existing);
+  const Outcome refused = RunQwr(QwrArgs(db, 3000), dir);
+  INFO(refused.err);
+  CHECK(refused.exit_code == 1);
+  CHECK_THAT(refused.err, Catch::Contains("after 4 stored iterations, the database holds 2"));
+  CHECK(RecordedTimes(db, run_id).size() == 2);
+  CHECK(ReadRun(db, run_id)->env_steps == 1000);
+}
+
+TEST_CASE("A checkpoint of as many iterations but other stored rows is refused by its digest",
+          "[harness][cli][resume][issue26]") {
+  TempDir dir;
+  const std::string db1 = dir / "db1.sqlite", db2 = dir / "db2.sqlite", shared = dir / "shared";
+  const std::string run_id = QwrRunId();
+  REQUIRE(RunQwr(With(QwrArgs(db1, 1000), {"--checkpoint-dir", shared}), dir).exit_code == 0);
+  REQUIRE(RunQwr(QwrArgs(db2, 1000), dir).exit_code == 0);
+  const std::vector<double> recorded = RecordedTimes(db2, run_id);
+  REQUIRE(recorded.size() == 2);
+  const Outcome refused = RunQwr(With(QwrArgs(db2, 2000), {"--checkpoint-dir", shared}), dir);
+  INFO(refused.err);
+  CHECK(refused.exit_code == 1);
+  CHECK_THAT(refused.err, Catch::Contains("both have 2 iterations, but the stored rows differ"));
+  CHECK(RecordedTimes(db2, run_id) == recorded);
+  CHECK(ReadRun(db2, run_id)->status == db::RunStatus::kDone);
+  CHECK(ReadRun(db2, run_id)->env_steps == 1000);
+}
+
+// Rewrites a checkpoint of today's format as format 5 (what the checkpoints of runs in flight
+// before format 6 are): the same payload without the stored rows it belongs with.
+void RewriteAsFormat5(const std::string& path) {
+  const std::string payload = CheckpointPayload(core::ReadFile(path), path);
+  core::Reader in(payload, path);
+  core::Writer out;
+  for (int i = 0; i < 3; ++i) out.Str(in.Str());  // run id, code version, results versions
+  out.F64(in.F64());                              // wall seconds
+  out.F64(in.F64());                              // CPU seconds
+  out.Str(in.Str());                              // GEMM backend
+  WriteStaged(out, ReadStaged(in));
+  in.Tag("rows");
+  in.I64();
+  in.U64();
+  const std::string state = payload.substr(payload.size() - in.Remaining());
+  out.Raw(state.data(), state.size());
+  core::Writer file;
+  file.Tag(kCheckpointMagic);
+  file.U64(5);
+  file.U64(core::Hash64(out.bytes()));
+  file.Str(out.bytes());
+  core::WriteFileAtomic(path, file.bytes());
+}
+
+TEST_CASE("A format-5 checkpoint resumes when its iteration count is the database's, else not",
+          "[harness][cli][resume][issue26]") {
+  TempDir dir;
+  const std::string direct_db = dir / "direct.sqlite", db = dir / "x.sqlite", old = dir / "old";
+  const std::string run_id = QwrRunId();
+  REQUIRE(RunQwr(QwrArgs(direct_db, 2000), dir).exit_code == 0);
+  REQUIRE(RunQwr(QwrArgs(db, 1000), dir).exit_code == 0);
+  const std::string ckpt = ReadRun(db, run_id)->checkpoint_path;
+  RewriteAsFormat5(ckpt);
+  fs::create_directories(old);
+  fs::copy_file(ckpt, CkptIn(old, run_id));
+  const std::vector<double> recorded = RecordedTimes(db, run_id);
+  const Outcome extended = RunQwr(QwrArgs(db, 2000), dir);
+  INFO(extended.err);
+  REQUIRE(extended.exit_code == 0);
+  const std::vector<double> after = RecordedTimes(db, run_id);
+  REQUIRE(after.size() == 4);
+  CHECK(std::vector<double>(after.begin(), after.begin() + 2) == recorded);
+  RequireSame(ReadResults(db, run_id), ReadResults(direct_db, run_id));
+  // the older one (2 iterations against 4 stored) is refused
+  const Outcome refused = RunQwr(With(QwrArgs(db, 3000), {"--checkpoint-dir", old}), dir);
+  INFO(refused.err);
+  CHECK(refused.exit_code == 1);
+  CHECK_THAT(refused.err, Catch::Contains("after 2 stored iterations, the database holds 4"));
+  CHECK(RecordedTimes(db, run_id) == after);
+}
+
+}  // namespace
 }  // namespace qwr::harness

@@ -902,7 +902,8 @@ void Store::RecordIteration(const std::string& run_id, const IterationRecord& r)
 }
 
 void Store::ReplaceIterations(const std::string& run_id,
-                              const std::vector<IterationRecord>& records) {
+                              const std::vector<IterationRecord>& records,
+                              const std::optional<std::string>& provenance) {
   if (records.empty()) Fail(fmt::format("no iterations to replace those of run {} with", run_id));
   Transaction tx(*this);
   if (!records.front().lease_host.empty()) {
@@ -920,6 +921,7 @@ void Store::ReplaceIterations(const std::string& run_id,
     s.Bind(1, run_id).Run();
   }
   for (const IterationRecord& r : records) RecordIteration(run_id, r);
+  if (provenance) SetProvenance(run_id, *provenance);
   tx.Commit();
 }
 

@@ -313,8 +313,11 @@ class Store {
 
   // Replaces every stored iteration of the run by `records` (a restarted run that has caught up
   // with the attempt it replaces), in one transaction: readers see the old rows or the new ones.
-  // With a lease in the records, throws LeaseLost and changes nothing if it is not held.
-  void ReplaceIterations(const std::string& run_id, const std::vector<IterationRecord>& records);
+  // With a lease in the records, throws LeaseLost and changes nothing if it is not held. With
+  // `provenance`, the run's provenance becomes it in the same transaction (the old rows keep
+  // the provenance they were computed under until they are replaced).
+  void ReplaceIterations(const std::string& run_id, const std::vector<IterationRecord>& records,
+                         const std::optional<std::string>& provenance = std::nullopt);
 
   // Removes every row of iterations after `iteration` (for a resume from an older checkpoint)
   // and rolls the run's env_steps, iterations, wall and CPU seconds back to that iteration's.

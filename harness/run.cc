@@ -489,11 +489,12 @@ StartState RestoreOrRestart(db::Store& store, const RunOptions& options, const R
 
 // The run's row as training starts: its budget (set here once), provenance and status; rows
 // recorded after the checkpoint (a kill between record and checkpoint) are redone from it (it
-// was read and verified), while a restart keeps the rows it replaces.
+// was read and verified), while a restart keeps the rows it replaces, and their provenance:
+// the restart's is written in the transaction that replaces them (Training::RecordIteration).
 void MarkStarted(db::Store& store, const ResolvedRun& r, const OpenedRun& run,
                  const RunLease& lease, const StartState& start) {
   if (r.budget_steps != run.stored.budget_steps) store.SetBudget(r.run_id, r.budget_steps);
-  store.SetProvenance(r.run_id, ProvenanceText(start.versions));
+  if (!start.staging()) store.SetProvenance(r.run_id, ProvenanceText(start.versions));
   // a finished run whose restart has not caught up yet stays what reports show
   if (start.staging() && run.was_done) {
     store.SetStatus(r.run_id, db::RunStatus::kDone,
@@ -691,7 +692,7 @@ class Training {
       // the stored rows are replaced by it in one transaction
       staged.records.push_back(std::move(rec));
       if (staged.records.back().env_steps >= staged.replace_at || start_.experiment->Done()) {
-        store_.ReplaceIterations(r_.run_id, staged.records);
+        store_.ReplaceIterations(r_.run_id, staged.records, ProvenanceText(start_.versions));
         const int64_t last = staged.records.back().iteration;
         staged = Staged{};
         start_.totals.stored_iterations = last;

@@ -674,6 +674,17 @@ TEST_CASE("ReplaceIterations swaps a run's rows for new ones in one transaction"
   CHECK(store.GetRun(run.run_id)->iterations == 4);
   CHECK_THROWS_AS(store.ReplaceIterations(run.run_id, {}), core::RuntimeError);
   CHECK(store.Evals(run.run_id).size() == 4);
+  // issue 26, item 3: the provenance of the new rows only with them, in the same transaction
+  store.SetProvenance(run.run_id, "results_version=old\n");
+  IterationRecord late = MakeIteration(1);
+  late.lease_host = "elsewhere";
+  late.lease_pid = 1;
+  CHECK_THROWS_AS(store.ReplaceIterations(run.run_id, {late}, "results_version=new\n"), LeaseLost);
+  CHECK(store.GetRun(run.run_id)->provenance == "results_version=old\n");
+  store.ReplaceIterations(run.run_id, fresh, "results_version=new\n");
+  CHECK(store.GetRun(run.run_id)->provenance == "results_version=new\n");
+  store.ReplaceIterations(run.run_id, fresh);
+  CHECK(store.GetRun(run.run_id)->provenance == "results_version=new\n");
 }
 
 TEST_CASE("A merge with a bad shard among good ones changes nothing; a self-merge is refused") {

@@ -1768,5 +1768,36 @@ TEST_CASE("A format-5 checkpoint resumes when its iteration count is the databas
   CHECK(RecordedTimes(db, run_id) == after);
 }
 
+// issue 26, item 3
+TEST_CASE(
+    "An interrupted --restart keeps the old rows' provenance; the replacing one writes its own",
+    "[harness][cli][resume][issue26]") {
+  TempDir dir;
+  const std::string db = dir / "x.sqlite";
+  const std::string run_id = QwrRunId();
+  REQUIRE(RunQwr(QwrArgs(db, 1000), dir).exit_code == 0);
+  // the provenance the stored rows were computed under, marked so that a rewrite shows
+  const std::string old_provenance = ReadRun(db, run_id)->provenance + "marker=first attempt\n";
+  db::Store::Open(db).SetProvenance(run_id, old_provenance);
+  const std::vector<double> recorded = RecordedTimes(db, run_id);
+  // a deadline in the past: the restart starts, then stops before its first iteration
+  const Outcome stopped =
+      RunQwr(With(QwrArgs(db, 1000), {"--restart", "--stop-at", "1000000000"}), dir);
+  INFO(stopped.err);
+  REQUIRE(stopped.exit_code == kExitInterrupted);
+  CHECK(ReadRun(db, run_id)->provenance == old_provenance);
+  CHECK(RecordedTimes(db, run_id) == recorded);
+  // continued to the end: the new rows come with the new provenance, in one transaction
+  const Outcome restarted = RunQwr(With(QwrArgs(db, 1000), {"--restart"}), dir);
+  INFO(restarted.err);
+  REQUIRE(restarted.exit_code == 0);
+  const std::vector<double> replaced = RecordedTimes(db, run_id);
+  REQUIRE(replaced.size() == 2);
+  CHECK(replaced[0] != recorded[0]);
+  const std::string provenance = ReadRun(db, run_id)->provenance;
+  CHECK(provenance.find("marker=") == std::string::npos);
+  CHECK(provenance.find("results_version=") == 0);
+}
+
 }  // namespace
 }  // namespace qwr::harness

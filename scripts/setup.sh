@@ -11,7 +11,7 @@ set -euo pipefail
 # files, clang's sanitizers and libFuzzer their runtimes; scripts/fresh-check.sh proves the list
 # complete)
 packages=(
-  build-essential cmake pkg-config git clang clang-format procps hostname ccache
+  build-essential cmake ninja-build pkg-config git clang clang-format procps hostname ccache
   libeigen3-dev libmujoco-dev libqhull-dev libsqlite3-dev sqlite3 libfmt-dev catch2
   libbenchmark-dev libcli11-dev libtomlplusplus-dev python3 python3-numpy libxsmm-dev
   libgl-dev libopengl-dev libglx-dev libclang-rt-dev

@@ -63,9 +63,17 @@ fi
 # at -O1 so that the training in the tests finishes in seconds; every object also carries
 # libFuzzer's coverage hooks, so that the fuzz targets share the build. Only the libraries and
 # the test executables it runs are built, in unity batches (far fewer compiler runs; nothing of
-# the Release build's code changes). The long claims tests stay in the Release run only.
+# the Release build's code changes), with Ninja, which keeps both cores busy to the end where
+# Make's per-directory order left one idle for a quarter of the build. The long claims tests
+# stay in the Release run only.
 sanitize="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer"
-cmake -S . -B "$asan_build" -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_COMPILER=clang++ \
+# a sanitizer build folder made by an older test.sh with Make is reconfigured for Ninja
+if [ -f "$asan_build/CMakeCache.txt" ] &&
+  ! grep -qx "CMAKE_GENERATOR:INTERNAL=Ninja" "$asan_build/CMakeCache.txt"; then
+  echo "test.sh: $asan_build was configured for another generator: configuring it for Ninja"
+  rm -rf "$asan_build/CMakeCache.txt" "$asan_build/CMakeFiles"
+fi
+cmake -S . -B "$asan_build" -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_COMPILER=clang++ \
   -DCMAKE_CXX_FLAGS_DEBUG="-gline-tables-only -O1" \
   -DCMAKE_CXX_FLAGS="$sanitize -fsanitize=fuzzer-no-link" \
   -DCMAKE_EXE_LINKER_FLAGS="$sanitize" -DCMAKE_UNITY_BUILD=ON -DCMAKE_UNITY_BUILD_BATCH_SIZE=16 \
@@ -77,7 +85,8 @@ unit_tests=(qwr core_tests db_tests sweeps_tests reports_tests nn_tests replay_t
 targets="$(cmake --build "$asan_build" --target help)"
 available=()
 for t in "${unit_tests[@]}"; do
-  if grep -qx "\.\.\. $t" <<< "$targets"; then available+=("$t"); fi
+  # (Ninja lists "name: phony", Make "... name")
+  if grep -qxE "(\.\.\. )?$t(: phony)?" <<< "$targets"; then available+=("$t"); fi
 done
 if [ ${#available[@]} -eq 0 ]; then
   echo "test.sh: none of the sanitizer build's test targets exist: ${unit_tests[*]}" >&2

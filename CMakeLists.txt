@@ -6,6 +6,7 @@ option(QWR_BUILD_BENCH "Build the Google Benchmark microbenchmarks" ON)
 option(QWR_NATIVE "Compile for this CPU (-march=native); results reproducible only on the same CPU" OFF)
 option(QWR_PORTABLE "Matrix products with Eigen only: the same bits on every machine of one ISA (the default build uses libxsmm, whose kernels the CPU chooses)" OFF)
 option(QWR_WERROR "Treat compiler warnings as errors (on in CI)" OFF)
+option(QWR_FUZZ "Build the libFuzzer targets and give every object their coverage hooks (needs clang)" OFF)
 # the only switch for the benchmark peers: nothing is built against them because CMake finds them
 option(QWR_BENCH_PEERS "Build the benchmark peers: OpenBLAS, BLIS and oneDNN in gemm_backend_benchmark, libtorch in critic_step_benchmark (needs scripts/setup.sh --bench-peers)" OFF)
 if(DEFINED QWR_BENCH_LIBTORCH)
@@ -45,13 +46,6 @@ if(QWR_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 
-# a unity build (CMAKE_UNITY_BUILD=ON: scripts/test.sh's sanitizer build) compiles each target's
-# sources in batches, except in the targets whose sources give file-local constants the same names
-foreach(_qwr_t qwr_envs_minatar qwr_reports reports_tests)
-  if(TARGET ${_qwr_t})
-    set_target_properties(${_qwr_t} PROPERTIES UNITY_BUILD OFF)
-  endif()
-endforeach()
 
 # what this configuration builds beyond the libraries and the qwr binary: only what was asked for
 set(_qwr_fuzz OFF)

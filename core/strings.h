@@ -32,6 +32,9 @@ std::string CsvField(std::string_view raw);
 // The fields as one CSV line (CsvField each), ended by "\n".
 std::string CsvLine(const std::vector<std::string>& fields);
 
+// ASCII letters in lower case (suite, env and algorithm names compared without case).
+std::string Lowercase(std::string_view text);
+
 // Comma-joined list.
 std::string Join(const std::vector<std::string>& items, std::string_view sep = ", ");
 

@@ -2,7 +2,7 @@
 # the database loader. The builder consumes a plain ReportData (report_data.h); only load.cc reads
 # the database (read-only).
 add_library(qwr_reports statistics.cc reference.cc svg.cc builder.cc load.cc configuration.cc
-                        paper_table.cc verdict.cc
+                        paper_table.cc verdict.cc cells.cc
                         degenerate_section.cc theorem2.cc)
 target_include_directories(qwr_reports PUBLIC ${PROJECT_SOURCE_DIR})
 # degenerate_section.cc reads the chains' exact returns; theorem2.cc runs QWR's actor update

@@ -16,6 +16,7 @@
 #include "core/rng.h"
 #include "core/serialize.h"
 #include "core/strings.h"
+#include "reports/cells.h"
 #include "reports/configuration.h"
 #include "reports/degenerate_section.h"
 #include "reports/paper_table.h"
@@ -28,19 +29,13 @@ namespace qwr::reports {
 namespace {
 
 namespace fs = std::filesystem;
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // ---------------------------------------------------------------------------------------------
 // tables: one model, rendered as HTML, Markdown and CSV
 
 // shown cells: compact numbers; CSV fields: full precision, empty for NaN
 std::string Txt(std::string s) { return s; }
-std::string Num(double v) { return std::isnan(v) ? "—" : FormatNumber(v); }
 std::string Int(int64_t v) { return std::to_string(v); }
-std::string PlusMinus(double mean, double sd) {
-  if (std::isnan(sd)) return FormatNumber(mean);
-  return fmt::format("{} ± {}", FormatNumber(mean), FormatNumber(sd));
-}
 std::string Bracket(double lo, double hi) {
   if (std::isnan(lo) || std::isnan(hi)) return "—";
   return fmt::format("[{}, {}]", FormatNumber(lo), FormatNumber(hi));
@@ -49,7 +44,6 @@ std::string WithCi(const Estimate& e) {
   if (std::isnan(e.point)) return "—";
   return FormatNumber(e.point) + " " + Bracket(e.lo, e.hi);
 }
-std::string Full(double v) { return std::isnan(v) ? std::string() : fmt::format("{:.10g}", v); }
 
 // a table shown on the page and written as <id>.csv: the page shows compact cells with ± and
 // intervals, the CSV has ASCII snake_case headers and one value per column
@@ -270,11 +264,6 @@ std::pair<std::vector<double>, int64_t> TrainingScores(const Runs& runs,
   return {scores, episodes};
 }
 
-std::string Lower(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
-
 std::string ProvenanceValue(const RunRecord& run, const std::string& key) {
   for (const auto& [k, v] : run.provenance) {
     if (k == key) return v;
@@ -395,7 +384,7 @@ class Builder {
       }
       double cpu = 0.0;
       for (const RunRecord* r : all_) {
-        if (Lower(r->suite) == "mujoco" && r->env == env) cpu += r->cpu_seconds;
+        if (core::Lowercase(r->suite) == "mujoco" && r->env == env) cpu += r->cpu_seconds;
       }
       std::vector<std::string> parts;
       for (const std::string b : {"reproduced", "lower", "higher", "inconclusive", "pending"}) {
@@ -453,7 +442,8 @@ class Builder {
 
   Runs ChainRuns() const {
     return Filter(done_, [&](const RunRecord& r) {
-      return Lower(r.suite) == "toy" && r.env.rfind(options_.degenerate_env_prefix, 0) == 0;
+      return core::Lowercase(r.suite) == "toy" &&
+             r.env.rfind(options_.degenerate_env_prefix, 0) == 0;
     });
   }
 
@@ -611,7 +601,7 @@ class Builder {
                                                         FormatNumber(*ref->spread))
                                           : FormatNumber(ref->value)));
             row.push_back(Int(ref->env_steps));
-            row.push_back(Num(mean - ref->value));
+            row.push_back(CellNumber(mean - ref->value));
             if (ref->env_steps != at) {
               in_ci = "n/a (steps differ)";
             } else if (s.size() < 2) {
@@ -620,10 +610,10 @@ class Builder {
               in_ci = ref->value >= ci.lo && ref->value <= ci.hi ? "yes" : "no";
             }
             row.push_back(Txt(in_ci));
-            paper_mean = Full(ref->value);
-            paper_std = ref->spread ? Full(*ref->spread) : "";
+            paper_mean = CsvNumber(ref->value);
+            paper_std = ref->spread ? CsvNumber(*ref->spread) : "";
             paper_steps = std::to_string(ref->env_steps);
-            diff = Full(mean - ref->value);
+            diff = CsvNumber(mean - ref->value);
             source = ref->source;
           } else {
             for (int k = 0; k < 4; ++k) row.push_back(Txt(k == 0 ? "—" : ""));
@@ -633,7 +623,7 @@ class Builder {
             // the short results table of the README (results_table.md)
             std::string verdict = "—";
             for (const PaperCell& c : paper_.cells) {
-              if (Lower(suite) == "mujoco" && c.env == env && c.label == label) {
+              if (core::Lowercase(suite) == "mujoco" && c.env == env && c.label == label) {
                 verdict = c.verdict_text;
               }
             }
@@ -653,32 +643,32 @@ class Builder {
                                 group.front()->config,
                                 std::to_string(at),
                                 std::to_string(s.size()),
-                                Full(mean),
-                                Full(sd),
-                                Full(Median(s)),
-                                Full(q25),
-                                Full(q75),
-                                s.size() < 2 ? "" : Full(ci.lo),
-                                s.size() < 2 ? "" : Full(ci.hi),
+                                CsvNumber(mean),
+                                CsvNumber(sd),
+                                CsvNumber(Median(s)),
+                                CsvNumber(q25),
+                                CsvNumber(q75),
+                                s.size() < 2 ? "" : CsvNumber(ci.lo),
+                                s.size() < 2 ? "" : CsvNumber(ci.hi),
                                 paper_mean,
                                 paper_std,
                                 paper_steps,
                                 diff,
                                 in_ci,
                                 source,
-                                train.empty() ? "" : Full(Mean(train)),
-                                train.size() > 1 ? Full(StdDev(train)) : "",
+                                train.empty() ? "" : CsvNumber(Mean(train)),
+                                train.size() > 1 ? CsvNumber(StdDev(train)) : "",
                                 std::to_string(train.size()),
                                 std::to_string(train_episodes)});
         }
       }
       doc_.AddTable(t);
-      if (Lower(suite) == "mujoco") {
+      if (core::Lowercase(suite) == "mujoco") {
         doc_.Paragraph(fmt::format(
             "Environment versions: the paper's values are Gym v2 environments on mujoco-py; ours "
             "are Gym v4 semantics on MuJoCo {} (see each env header for the differences).",
             Distinct(in_suite, "mujoco_version")));
-      } else if (Lower(suite) == "minatar") {
+      } else if (core::Lowercase(suite) == "minatar") {
         doc_.Paragraph(
             "MinAtar games are not the Atari (ALE) games of the paper's Table 2: no paper value is "
             "set beside them.");
@@ -727,8 +717,9 @@ class Builder {
                           Int(static_cast<int64_t>(g.size())), PlusMinus(Mean(wall), StdDev(wall)),
                           PlusMinus(Mean(cpu), StdDev(cpu))});
         t.csv_rows.push_back({g.front()->suite, env, label, g.front()->config,
-                              std::to_string(g.size()), Full(Mean(wall)), Full(StdDev(wall)),
-                              Full(Mean(cpu)), Full(StdDev(cpu))});
+                              std::to_string(g.size()), CsvNumber(Mean(wall)),
+                              CsvNumber(StdDev(wall)), CsvNumber(Mean(cpu)),
+                              CsvNumber(StdDev(cpu))});
       }
     }
     doc_.AddTable(t);
@@ -769,7 +760,7 @@ class Builder {
       // a cell standing still for the alive bonus says so on its curve (paper_table.h)
       int64_t budget = 0;
       for (const RunRecord* r : g) budget = std::max(budget, r->budget);
-      const bool still = Lower(g.front()->suite) == "mujoco" && AliveBonusOnly(g, budget);
+      const bool still = core::Lowercase(g.front()->suite) == "mujoco" && AliveBonusOnly(g, budget);
       spec.series.push_back(
           {fmt::format("{} (n={}){}", label, g.size(), still ? ", alive bonus only" : ""), grid,
            band.mean, band.lo, band.hi, palette_.Style(label)});
@@ -830,7 +821,7 @@ class Builder {
 
   void SuiteAggregates(const std::string& suite) {
     const Runs in_suite = Filter(done_, [&](const RunRecord& r) { return r.suite == suite; });
-    const bool mujoco = Lower(suite) == "mujoco";
+    const bool mujoco = core::Lowercase(suite) == "mujoco";
     doc_.Heading(3, "Suite " + suite);
     const std::vector<std::string> envs =
         Ordered(in_suite, [](const RunRecord& r) { return r.env; });
@@ -876,12 +867,13 @@ class Builder {
       } else {
         bounds[env] = {Mean(random), *reference};
       }
-      norm.rows.push_back({Txt(suite), Txt(env), random.empty() ? Txt("—") : Num(Mean(random)),
+      norm.rows.push_back({Txt(suite), Txt(env),
+                           random.empty() ? Txt("—") : CellNumber(Mean(random)),
                            Int(static_cast<int64_t>(random.size())),
-                           reference ? Num(*reference) : Txt("—"), Txt(source)});
-      norm.csv_rows.push_back({suite, env, random.empty() ? "" : Full(Mean(random)),
-                               std::to_string(random.size()), reference ? Full(*reference) : "",
-                               source});
+                           reference ? CellNumber(*reference) : Txt("—"), Txt(source)});
+      norm.csv_rows.push_back({suite, env, random.empty() ? "" : CsvNumber(Mean(random)),
+                               std::to_string(random.size()),
+                               reference ? CsvNumber(*reference) : "", source});
     }
     doc_.Paragraph(fmt::format(
         "Normalized score = (score − random) / (reference − random); random = the mean score of "
@@ -954,14 +946,14 @@ class Builder {
       const auto csv_row = [&](std::string_view statistic, double value, double lo, double hi,
                                double df, std::string_view interval) {
         std::vector<std::string> row = lead;
-        row.insert(row.end(), {std::string(statistic), Full(value), Full(lo), Full(hi), Full(df),
-                               std::string(interval)});
+        row.insert(row.end(), {std::string(statistic), CsvNumber(value), CsvNumber(lo),
+                               CsvNumber(hi), CsvNumber(df), std::string(interval)});
         agg.csv_rows.push_back(std::move(row));
       };
       const TaskMean m = TaskMeanInterval(ts, options_.confidence);
       std::vector<std::string> row = {Txt(suite), Txt(l), Int(static_cast<int64_t>(on.size())),
                                       Int(static_cast<int64_t>(runs)),
-                                      Num(m.mean) + " " + Bracket(m.ci.lo, m.ci.hi)};
+                                      CellNumber(m.mean) + " " + Bracket(m.ci.lo, m.ci.hi)};
       csv_row("mean", m.mean, m.ci.lo, m.ci.hi, m.df, "t");
       if (on.size() == 1) {
         single.insert(on.front());
@@ -972,7 +964,7 @@ class Builder {
           const Estimate e =
               BootstrapAggregate(ts, a, options_.aggregate_reps, rng, options_.confidence);
           row.push_back(WithCi(e));
-          std::string name = Lower(std::string(AggregateName(a)));
+          std::string name = core::Lowercase(std::string(AggregateName(a)));
           std::replace(name.begin(), name.end(), ' ', '_');
           csv_row(name, e.point, e.lo, e.hi, kNaN, "stratified_percentile_bootstrap");
         }
@@ -1035,9 +1027,11 @@ class Builder {
           exact = std::min(1.0, 2.0 * std::min(ExactMannWhitneyP(x, y), ExactMannWhitneyP(y, x)));
         }
         poi.rows.push_back({Txt(suite), Txt(labels[i]), Txt(labels[j]),
-                            Int(static_cast<int64_t>(common.size())), WithCi(e), Num(exact)});
+                            Int(static_cast<int64_t>(common.size())), WithCi(e),
+                            CellNumber(exact)});
         poi.csv_rows.push_back({suite, labels[i], labels[j], std::to_string(common.size()),
-                                Full(e.point), Full(e.lo), Full(e.hi), Full(exact)});
+                                CsvNumber(e.point), CsvNumber(e.lo), CsvNumber(e.hi),
+                                CsvNumber(exact)});
       }
     }
     doc_.AddTable(poi);
@@ -1091,11 +1085,13 @@ class Builder {
           const Interval d = DifferenceInterval(c, options_.confidence);
           t.rows.push_back({Txt(in_suite.front()->suite), Txt(env), Txt(labels[i]), Txt(labels[j]),
                             Int(static_cast<int64_t>(x.size())),
-                            Int(static_cast<int64_t>(y.size())), Num(c.diff), Bracket(d.lo, d.hi),
-                            Num(w.t), Num(w.df), Num(w.p)});
+                            Int(static_cast<int64_t>(y.size())), CellNumber(c.diff),
+                            Bracket(d.lo, d.hi), CellNumber(w.t), CellNumber(w.df),
+                            CellNumber(w.p)});
           t.csv_rows.push_back({in_suite.front()->suite, env, labels[i], labels[j],
-                                std::to_string(x.size()), std::to_string(y.size()), Full(c.diff),
-                                Full(d.lo), Full(d.hi), Full(w.t), Full(w.df), Full(w.p)});
+                                std::to_string(x.size()), std::to_string(y.size()),
+                                CsvNumber(c.diff), CsvNumber(d.lo), CsvNumber(d.hi), CsvNumber(w.t),
+                                CsvNumber(w.df), CsvNumber(w.p)});
         }
       }
     }
@@ -1130,12 +1126,13 @@ class Builder {
   // an awr label whose policy Theorem 1 binds (it can memorize)
   bool IsMemorizing(const std::string& label, const std::string& algo) const {
     const auto& s = options_.degenerate_smooth_labels;
-    return Lower(algo) == "awr" && std::find(s.begin(), s.end(), label) == s.end();
+    return core::Lowercase(algo) == "awr" && std::find(s.begin(), s.end(), label) == s.end();
   }
 
   void DegenerateSection() {
     const Runs chain = Filter(done_, [&](const RunRecord& r) {
-      return Lower(r.suite) == "toy" && r.env.rfind(options_.degenerate_env_prefix, 0) == 0;
+      return core::Lowercase(r.suite) == "toy" &&
+             r.env.rfind(options_.degenerate_env_prefix, 0) == 0;
     });
     if (chain.empty()) return;
     const std::vector<std::string> envs = Ordered(chain, [](const RunRecord& r) { return r.env; });
@@ -1207,7 +1204,8 @@ class Builder {
     outcome.control = IsControl(env);
     doc_.Heading(3,
                  env + (outcome.control ? " (control: states repeat)" : " (states never repeat)"));
-    const Runs awr = Filter(runs, [](const RunRecord& r) { return Lower(r.algo) == "awr"; });
+    const Runs awr =
+        Filter(runs, [](const RunRecord& r) { return core::Lowercase(r.algo) == "awr"; });
     const std::vector<std::string> awr_labels = Ordered(awr, LabelOf);
 
     // per-iteration means of the two statistics, per AWR label
@@ -1257,10 +1255,10 @@ class Builder {
       for (size_t i = 0; i < iters.size(); ++i) {
         const int n = std::max(a.n[i], l.n[i]);
         it.csv_rows.push_back({env, label, std::to_string(iters[i]), std::to_string(n),
-                               Full(a.mean[i]), Full(l.mean[i])});
+                               CsvNumber(a.mean[i]), CsvNumber(l.mean[i])});
         if (i % stride == 0 || i + 1 == iters.size()) {
-          it.rows.push_back(
-              {Txt(env), Txt(label), Int(iters[i]), Int(n), Num(a.mean[i]), Num(l.mean[i])});
+          it.rows.push_back({Txt(env), Txt(label), Int(iters[i]), Int(n), CellNumber(a.mean[i]),
+                             CellNumber(l.mean[i])});
         }
         if (!std::isnan(a.mean[i])) last_agreement[label] = {iters[i], a.mean[i]};
       }
@@ -1285,7 +1283,7 @@ class Builder {
     std::optional<ChainGroup> behaviour;
     for (const std::string& label : Ordered(runs, LabelOf)) {
       const Runs g = Filter(runs, [&](const RunRecord& r) { return LabelOf(r) == label; });
-      const std::string algo = Lower(g.front()->algo);
+      const std::string algo = core::Lowercase(g.front()->algo);
       const bool is_behaviour = IsBehaviour(label);
       if (!is_behaviour && algo != "awr" && algo != "qwr") continue;
       ChainGroup grp{label, algo, Scores(g, {})};
@@ -1302,8 +1300,8 @@ class Builder {
                           Int(static_cast<int64_t>(grp.scores.size())),
                           PlusMinus(Mean(grp.scores), StdDev(grp.scores)), Bracket(ci.lo, ci.hi)});
       ret.csv_rows.push_back({env, label, g.front()->algo, role, std::to_string(grp.scores.size()),
-                              Full(Mean(grp.scores)), Full(StdDev(grp.scores)), Full(ci.lo),
-                              Full(ci.hi)});
+                              CsvNumber(Mean(grp.scores)), CsvNumber(StdDev(grp.scores)),
+                              CsvNumber(ci.lo), CsvNumber(ci.hi)});
       if (is_behaviour) {
         behaviour = grp;
       } else {

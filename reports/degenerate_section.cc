@@ -11,6 +11,7 @@
 #include "core/rng.h"
 #include "core/strings.h"
 #include "envs/toy/chain.h"
+#include "reports/cells.h"
 #include "reports/statistics.h"
 #include "reports/svg.h"
 #include "reports/theorem2.h"
@@ -18,7 +19,6 @@
 namespace qwr::reports {
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 using Runs = std::vector<const RunRecord*>;
 
 // mean_return of the last evaluation at or before the run's budget

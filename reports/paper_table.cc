@@ -10,19 +10,14 @@
 #include <set>
 
 #include "core/strings.h"
+#include "reports/cells.h"
 #include "reports/statistics.h"
 #include "reports/svg.h"
 
 namespace qwr::reports {
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 using Runs = std::vector<const RunRecord*>;
-
-std::string Lower(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
 
 // the evaluation score at `step`: the last evaluation at or before it, for runs that trained
 // at least that long
@@ -50,14 +45,6 @@ std::optional<double> TrainScoreAt(const RunRecord& run, int64_t step) {
 using core::CsvField;
 using core::CsvLine;
 
-std::string Full(double v) { return std::isnan(v) ? std::string() : fmt::format("{:.10g}", v); }
-std::string Short(double v) { return std::isnan(v) ? std::string("—") : FormatNumber(v); }
-
-std::string PlusMinus(double mean, double sd) {
-  if (std::isnan(sd)) return Short(mean);
-  return Short(mean) + " ± " + Short(sd);
-}
-
 std::string MdCell(const std::string& s) {
   std::string out;
   for (char c : s) {
@@ -71,15 +58,15 @@ std::string MdCell(const std::string& s) {
 
 std::string PaperText(const ReferenceRow* ref) {
   if (ref == nullptr) return "—";
-  return ref->spread ? PlusMinus(ref->value, *ref->spread) : Short(ref->value);
+  return ref->spread ? PlusMinus(ref->value, *ref->spread) : CellNumber(ref->value);
 }
 
-std::string EpLenText(double len) { return std::isnan(len) ? "not stored" : Short(len); }
+std::string EpLenText(double len) { return std::isnan(len) ? "not stored" : CellNumber(len); }
 
 }  // namespace
 
 double AliveBonus(const std::string& env) {
-  const std::string e = Lower(env);
+  const std::string e = core::Lowercase(env);
   if (e == "hopper" || e == "walker2d") return 1.0;
   if (e == "humanoid") return 5.0;
   return 0.0;  // HalfCheetah pays none
@@ -121,7 +108,8 @@ PaperTable ComputePaperTable(const Runs& runs, const std::vector<ReferenceRow>& 
   }
   auto resolve = [&](const std::string& env, const std::string& label) {
     for (const ConfigurationSplit& s : splits) {
-      if (Lower(s.suite) == "mujoco" && s.env == env && s.label == label) return s.preferred;
+      if (core::Lowercase(s.suite) == "mujoco" && s.env == env && s.label == label)
+        return s.preferred;
     }
     return label;
   };
@@ -140,7 +128,8 @@ PaperTable ComputePaperTable(const Runs& runs, const std::vector<ReferenceRow>& 
       Runs done;
       std::vector<double> scores, train, lens;
       for (const RunRecord* r : runs) {
-        if (Lower(r->suite) != "mujoco" || r->env != env || LabelOf(*r) != c.label) continue;
+        if (core::Lowercase(r->suite) != "mujoco" || r->env != env || LabelOf(*r) != c.label)
+          continue;
         ++c.runs_total;
         c.config = r->config;
         if (r->status != "done") continue;
@@ -211,7 +200,7 @@ PaperTable ComputePaperTable(const Runs& runs, const std::vector<ReferenceRow>& 
       for (const PaperCell& c : table.cells) {
         if (c.env != env || c.label != label) continue;
         for (const RunRecord* r : runs) {
-          if (Lower(r->suite) != "mujoco" || r->env != env || LabelOf(*r) != label ||
+          if (core::Lowercase(r->suite) != "mujoco" || r->env != env || LabelOf(*r) != label ||
               r->status != "done") {
             continue;
           }
@@ -360,40 +349,40 @@ PaperTableRendering RenderPaperTable(const PaperTable& table, const PaperTableOp
     if (c.paper && c.paper->Suspect()) verdict += "; paper value " + c.paper->check;
     out.detail_rows.push_back(
         {c.env, c.label, PaperText(c.paper), std::to_string(c.ours.n),
-         any ? PlusMinus(c.ours.mean, c.ours.sd) : "—", any ? Short(c.median) : "—",
-         c.ours.n >= 2 ? fmt::format("[{}, {}]", Short(c.ci.lo), Short(c.ci.hi)) : "—",
-         c.train_runs > 0 ? fmt::format("{} (n {})", Short(c.train_mean), c.train_runs) : "—",
+         any ? PlusMinus(c.ours.mean, c.ours.sd) : "—", any ? CellNumber(c.median) : "—",
+         c.ours.n >= 2 ? fmt::format("[{}, {}]", CellNumber(c.ci.lo), CellNumber(c.ci.hi)) : "—",
+         c.train_runs > 0 ? fmt::format("{} (n {})", CellNumber(c.train_mean), c.train_runs) : "—",
          any ? EpLenText(c.ep_len) : "—",
-         c.judged ? fmt::format("{} [{}, {}]", Short(c.cmp.diff), Short(c.cmp.ci95.lo),
-                                Short(c.cmp.ci95.hi))
+         c.judged ? fmt::format("{} [{}, {}]", CellNumber(c.cmp.diff), CellNumber(c.cmp.ci95.lo),
+                                CellNumber(c.cmp.ci95.hi))
                   : "—",
-         c.judged ? Short(c.cmp.p) : "—", c.judged ? Short(c.holm_p) : "—", verdict});
+         c.judged ? CellNumber(c.cmp.p) : "—", c.judged ? CellNumber(c.holm_p) : "—", verdict});
     const bool paper = c.paper != nullptr;
     out.csv += CsvLine({c.env,
                         c.label,
                         c.config,
                         std::to_string(c.ours.n),
-                        any ? Full(c.ours.mean) : "",
-                        any ? Full(c.ours.sd) : "",
-                        any ? Full(c.median) : "",
-                        any ? Full(c.ci.lo) : "",
-                        any ? Full(c.ci.hi) : "",
-                        c.train_runs > 0 ? Full(c.train_mean) : "",
-                        any ? Full(c.ep_len) : "",
-                        paper ? Full(c.paper->value) : "",
-                        paper && c.paper->spread ? Full(*c.paper->spread) : "",
+                        any ? CsvNumber(c.ours.mean) : "",
+                        any ? CsvNumber(c.ours.sd) : "",
+                        any ? CsvNumber(c.median) : "",
+                        any ? CsvNumber(c.ci.lo) : "",
+                        any ? CsvNumber(c.ci.hi) : "",
+                        c.train_runs > 0 ? CsvNumber(c.train_mean) : "",
+                        any ? CsvNumber(c.ep_len) : "",
+                        paper ? CsvNumber(c.paper->value) : "",
+                        paper && c.paper->spread ? CsvNumber(*c.paper->spread) : "",
                         paper && c.paper->runs ? std::to_string(*c.paper->runs) : "",
-                        c.judged ? Full(c.cmp.diff) : "",
-                        c.judged ? Full(c.cmp.ci95.lo) : "",
-                        c.judged ? Full(c.cmp.ci95.hi) : "",
-                        c.judged ? Full(c.cmp.p) : "",
-                        c.judged ? Full(c.holm_p) : "",
+                        c.judged ? CsvNumber(c.cmp.diff) : "",
+                        c.judged ? CsvNumber(c.cmp.ci95.lo) : "",
+                        c.judged ? CsvNumber(c.cmp.ci95.hi) : "",
+                        c.judged ? CsvNumber(c.cmp.p) : "",
+                        c.judged ? CsvNumber(c.holm_p) : "",
                         c.verdict_text,
                         c.paper_algorithm,
                         paper ? c.paper->source : "",
                         std::to_string(c.runs_total),
                         std::to_string(c.train_runs),
-                        paper ? Full(VerdictMargin(c.paper->value)) : "",
+                        paper ? CsvNumber(VerdictMargin(c.paper->value)) : "",
                         c.judged ? c.verdict_if_se : "",
                         c.alive_bonus_only ? "yes" : "no",
                         paper ? c.paper->table : "",
@@ -406,11 +395,12 @@ PaperTableRendering RenderPaperTable(const PaperTable& table, const PaperTableOp
       {"env", "qwr_label", "awr_label", "n_qwr", "n_awr", "p_improve", "p_value", "verdict"});
   for (const PaperClaim& c : table.claims) {
     out.claim_rows.push_back({c.env, options.qwr_label + " beats " + c.awr_label,
-                              fmt::format("{} vs {}", c.n_qwr, c.n_awr), Short(c.result.p_improve),
-                              Short(c.result.p_value), c.text});
+                              fmt::format("{} vs {}", c.n_qwr, c.n_awr),
+                              CellNumber(c.result.p_improve), CellNumber(c.result.p_value),
+                              c.text});
     out.claims_csv += CsvLine({c.env, options.qwr_label, c.awr_label, std::to_string(c.n_qwr),
-                               std::to_string(c.n_awr), Full(c.result.p_improve),
-                               Full(c.result.p_value), c.text});
+                               std::to_string(c.n_awr), CsvNumber(c.result.p_improve),
+                               CsvNumber(c.result.p_value), c.text});
   }
   out.notes.push_back(
       "The claim is judged from our runs only: it holds when the lower 95 % bound of "
@@ -428,7 +418,7 @@ MinatarRendering RenderMinatar(const Runs& runs, const std::vector<ReferenceRow>
       CsvLine({"env", "label", "n", "mean", "std", "atari_env", "atari_value", "atari_source"});
   std::vector<std::string> envs, labels;
   for (const RunRecord* r : runs) {
-    if (Lower(r->suite) != "minatar" || r->status != "done") continue;
+    if (core::Lowercase(r->suite) != "minatar" || r->status != "done") continue;
     if (std::find(envs.begin(), envs.end(), r->env) == envs.end()) envs.push_back(r->env);
     if (std::find(labels.begin(), labels.end(), LabelOf(*r)) == labels.end()) {
       labels.push_back(LabelOf(*r));
@@ -438,7 +428,7 @@ MinatarRendering RenderMinatar(const Runs& runs, const std::vector<ReferenceRow>
     for (const std::string& label : labels) {
       std::vector<double> s;
       for (const RunRecord* r : runs) {
-        if (Lower(r->suite) != "minatar" || r->status != "done" || r->env != env ||
+        if (core::Lowercase(r->suite) != "minatar" || r->status != "done" || r->env != env ||
             LabelOf(*r) != label) {
           continue;
         }
@@ -447,16 +437,17 @@ MinatarRendering RenderMinatar(const Runs& runs, const std::vector<ReferenceRow>
       if (s.empty()) continue;
       const ReferenceRow* atari = nullptr;
       for (const ReferenceRow& row : reference) {
-        if (row.source == options.atari_source && Lower(row.env) == Lower(env) &&
-            Lower(row.algorithm) == Lower(label)) {
+        if (row.source == options.atari_source &&
+            core::Lowercase(row.env) == core::Lowercase(env) &&
+            core::Lowercase(row.algorithm) == core::Lowercase(label)) {
           atari = &row;
         }
       }
       const Moments m = MomentsOf(s);
       out.rows.push_back({env, label, std::to_string(m.n), PlusMinus(m.mean, m.sd),
-                          atari ? Short(atari->value) + " (a different game)" : "—"});
-      out.csv += CsvLine({env, label, std::to_string(m.n), Full(m.mean), Full(m.sd),
-                          atari ? atari->env : "", atari ? Full(atari->value) : "",
+                          atari ? CellNumber(atari->value) + " (a different game)" : "—"});
+      out.csv += CsvLine({env, label, std::to_string(m.n), CsvNumber(m.mean), CsvNumber(m.sd),
+                          atari ? atari->env : "", atari ? CsvNumber(atari->value) : "",
                           atari ? atari->source : ""});
     }
   }

@@ -6,11 +6,10 @@
 #include <numeric>
 
 #include "core/error.h"
+#include "reports/cells.h"
 
 namespace qwr::reports {
 namespace {
-
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 std::vector<double> Sorted(std::span<const double> x) {
   std::vector<double> v(x.begin(), x.end());

@@ -7,12 +7,11 @@
 #include <limits>
 #include <numeric>
 
+#include "reports/cells.h"
 #include "reports/statistics.h"
 
 namespace qwr::reports {
-namespace {
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-}  // namespace
+namespace {}  // namespace
 
 Moments MomentsOf(std::span<const double> x) {
   return {Mean(x), StdDev(x), static_cast<int>(x.size())};

@@ -189,7 +189,9 @@ cmd_run() {
   local snap_sweep="$dir/bin/$(basename "$sweep" .toml)-$version.toml"
   local snap_order="$dir/bin/order-$version.txt"
   exec 9> "$lock"
-  flock -n 9 || exit 0
+  # wait a little: `running` takes the lock for an instant to test it, and under load the
+  # instant can be long enough that a runner which gave up at once would never start
+  flock -w 10 9 || exit 0
   # setsid gave the runner a scheduler autogroup of its own; nice values act only inside an
   # autogroup, so builds started from other sessions would share the campaign's core as equals:
   # raise this group's weight (root only; otherwise it stays at the default)

@@ -46,7 +46,18 @@ step_done clang-format
 launcher=()
 if command -v ccache > /dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
 
-cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DQWR_WERROR=ON -DQWR_BUILD_TESTS=ON \
+# both builds use Ninja, which keeps both cores busy to the end (Make's per-directory order left
+# one idle for a quarter of a build); a folder configured by an older test.sh for Make is
+# reconfigured
+ninja_folder() {
+  if [ -f "$1/CMakeCache.txt" ] &&
+    ! grep -qx "CMAKE_GENERATOR:INTERNAL=Ninja" "$1/CMakeCache.txt"; then
+    echo "test.sh: $1 was configured for another generator: configuring it for Ninja"
+    rm -rf "$1/CMakeCache.txt" "$1/CMakeFiles"
+  fi
+}
+ninja_folder "$build"
+cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DQWR_WERROR=ON -DQWR_BUILD_TESTS=ON \
   -DQWR_BUILD_BENCH=ON "${launcher[@]}"
 cmake --build "$build" -j "$(nproc)"
 step_done release-build
@@ -61,64 +72,53 @@ fi
 
 # the sanitizer build: clang, Debug (assertions, line tables for the sanitizers' stack traces)
 # at -O1 so that the training in the tests finishes in seconds; every object also carries
-# libFuzzer's coverage hooks, so that the fuzz targets share the build. Only the libraries and
-# the test executables it runs are built, in unity batches (far fewer compiler runs; nothing of
-# the Release build's code changes), with Ninja, which keeps both cores busy to the end where
-# Make's per-directory order left one idle for a quarter of the build. The long claims tests
-# stay in the Release run only.
+# libFuzzer's coverage hooks (-DQWR_FUZZ=ON), so that the fuzz targets share the build. Only
+# the libraries and the test executables it runs are built, in unity batches (far fewer
+# compiler runs; nothing of the Release build's code changes). The long claims tests stay in
+# the Release run only.
 sanitize="-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer"
-# a sanitizer build folder made by an older test.sh with Make is reconfigured for Ninja
-if [ -f "$asan_build/CMakeCache.txt" ] &&
-  ! grep -qx "CMAKE_GENERATOR:INTERNAL=Ninja" "$asan_build/CMakeCache.txt"; then
-  echo "test.sh: $asan_build was configured for another generator: configuring it for Ninja"
-  rm -rf "$asan_build/CMakeCache.txt" "$asan_build/CMakeFiles"
-fi
+ninja_folder "$asan_build"
 cmake -S . -B "$asan_build" -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_COMPILER=clang++ \
   -DCMAKE_CXX_FLAGS_DEBUG="-gline-tables-only -O1" \
-  -DCMAKE_CXX_FLAGS="$sanitize -fsanitize=fuzzer-no-link" \
+  -DCMAKE_CXX_FLAGS="$sanitize" \
   -DCMAKE_EXE_LINKER_FLAGS="$sanitize" -DCMAKE_UNITY_BUILD=ON -DCMAKE_UNITY_BUILD_BATCH_SIZE=16 \
   -DQWR_WERROR=ON -DQWR_BUILD_TESTS=ON -DQWR_BUILD_BENCH=OFF -DQWR_FUZZ=ON "${launcher[@]}"
-unit_tests=(qwr core_tests db_tests sweeps_tests reports_tests nn_tests replay_tests qwr_tests
-  awr_tests sac_tests ppo_tests harness_tests harness_unit_tests fuzz_sweep_spec fuzz_set
-  fuzz_checkpoint)
-# (the target list is read once: grep -q on a pipe would end cmake early, which pipefail fails)
-targets="$(cmake --build "$asan_build" --target help)"
-available=()
-for t in "${unit_tests[@]}"; do
-  # (Ninja lists "name: phony", Make "... name")
-  if grep -qxE "(\.\.\. )?$t(: phony)?" <<< "$targets"; then available+=("$t"); fi
-done
-if [ ${#available[@]} -eq 0 ]; then
-  echo "test.sh: none of the sanitizer build's test targets exist: ${unit_tests[*]}" >&2
-  exit 1
-fi
-cmake --build "$asan_build" -j "$(nproc)" --target "${available[@]}"
+# the unit test executables marked SANITIZER in their CMakeLists.txt, the fuzz targets and qwr
+cmake --build "$asan_build" -j "$(nproc)" --target sanitizer_tests
 step_done sanitizer-build
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:strict_string_checks=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
-# the unit test executables that were built, plus the fuzz regression replays
-# (Catch2 cases register as "<executable>:<case name>")
-regex="^($(printf '%s|' "${available[@]}" | sed 's/|$//')):|^fuzz: "
-(cd "$asan_build" && ctest --output-on-failure -j "$(nproc)" -R "$regex" -LE 'slurm|claims')
+# their tests (label sanitizer), plus the fuzz regression replays (label fuzz)
+(cd "$asan_build" && ctest --output-on-failure -j "$(nproc)" -L '^(sanitizer|fuzz)$')
 step_done sanitizer-ctest
 
-# fuzzing: each target from its regression inputs (the seed corpus) for a few seconds; a crash
-# leaves its input in the artifacts folder, to be added to tests/fuzz/regressions/<target>/
-for target in fuzz_sweep_spec fuzz_set fuzz_checkpoint; do
+# fuzzing: the three targets at once (one core each would leave one idle for a third of the
+# time), each from its regression inputs (the seed corpus) for QWR_FUZZ_SECONDS; a crash leaves
+# its input in the artifacts folder, to be added to tests/fuzz/regressions/<target>/
+fuzz_targets=(fuzz_sweep_spec fuzz_set fuzz_checkpoint)
+pids=()
+for target in "${fuzz_targets[@]}"; do
   corpus="$asan_build/fuzz-corpus/$target"
   artifacts="$asan_build/fuzz-artifacts/$target/"
   mkdir -p "$corpus" "$artifacts"
   cp -f tests/fuzz/regressions/"$target"/* "$corpus"/ 2> /dev/null || true
-  if ! ASAN_OPTIONS="$ASAN_OPTIONS:detect_leaks=0" "$asan_build/tests/fuzz/$target" \
+  ASAN_OPTIONS="$ASAN_OPTIONS:detect_leaks=0" "$asan_build/tests/fuzz/$target" \
     -max_total_time="$fuzz_seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
-    -artifact_prefix="$artifacts" "$corpus" > "$asan_build/fuzz-$target.log" 2>&1; then
-    tail -n 60 "$asan_build/fuzz-$target.log" >&2
-    echo "test.sh: fuzzing $target found a crash: $(ls "$artifacts"); add it to" \
-      "tests/fuzz/regressions/$target/ and fix it" >&2
-    exit 1
-  fi
-  grep -E "^stat::number_of_executed_units|^#[0-9]+ +DONE" "$asan_build/fuzz-$target.log" || true
+    -artifact_prefix="$artifacts" "$corpus" > "$asan_build/fuzz-$target.log" 2>&1 &
+  pids+=($!)
 done
+crashed=()
+for i in "${!fuzz_targets[@]}"; do
+  target="${fuzz_targets[$i]}"
+  if ! wait "${pids[$i]}"; then crashed+=("$target"); fi
+  echo "$target: $(grep -E "^stat::number_of_executed_units" "$asan_build/fuzz-$target.log")"
+done
+for target in "${crashed[@]}"; do
+  tail -n 60 "$asan_build/fuzz-$target.log" >&2
+  echo "test.sh: fuzzing $target found a crash: $(ls "$asan_build/fuzz-artifacts/$target/");" \
+    "add it to tests/fuzz/regressions/$target/ and fix it" >&2
+done
+if [ ${#crashed[@]} -gt 0 ]; then exit 1; fi
 step_done fuzzing
 print_times
 echo "test.sh: all tests passed (Release, ASan+UBSan Debug, ${fuzz_seconds} s of fuzzing per target)"

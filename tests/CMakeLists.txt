@@ -9,3 +9,9 @@ target_compile_options(qwr_catch_main PRIVATE -O1)
 foreach(dir core algorithms envs db reports harness sweeps claims results fuzz build)
   add_subdirectory(${dir})
 endforeach()
+
+# what scripts/test.sh's sanitizer build builds: the executables marked SANITIZER
+# (cmake/Testing.cmake), the fuzz targets and the qwr binary that the acceptance tests spawn
+get_property(_qwr_sanitizer_targets GLOBAL PROPERTY QWR_SANITIZER_TARGETS)
+add_custom_target(sanitizer_tests)
+add_dependencies(sanitizer_tests qwr ${_qwr_sanitizer_targets})

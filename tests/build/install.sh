@@ -9,12 +9,7 @@ set -euo pipefail
 build="$(realpath "${1:?usage: install.sh BUILD_DIR SOURCE_DIR CMAKE}")"
 src="$(realpath "${2:?usage: install.sh BUILD_DIR SOURCE_DIR CMAKE}")"
 cmake="${3:-cmake}"
-tmp="$(mktemp -d /tmp/qwr-install.XXXXXX)"
-trap 'rm -rf "$tmp"' EXIT
-fail() {
-  echo "install: FAILED: $*" >&2
-  exit 1
-}
+source "$(dirname "${BASH_SOURCE[0]}")/../lib.sh" install
 unset QWR_DATA_DIR
 
 "$cmake" --install "$build" --prefix "$tmp/p" > "$tmp/install.log" ||

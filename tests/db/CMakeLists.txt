@@ -1,1 +1,1 @@
-qwr_test(db_tests SOURCES store_test.cc LIBS qwr_db)
+qwr_test(db_tests SANITIZER SOURCES store_test.cc LIBS qwr_db)

@@ -1,17 +1,15 @@
 # libFuzzer targets (clang only): the sweep file parser, the --set parser and the checkpoint
 # reader. scripts/test.sh builds them in its sanitizer build (-DQWR_FUZZ=ON, which also adds
-# -fsanitize=fuzzer-no-link to every object) and runs each for a few seconds; a crash found
-# becomes a regression input in tests/fuzz/regressions/<target>/, replayed by ctest.
-option(QWR_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+# libFuzzer's coverage hooks to every object: cmake/CompilerFlags.cmake) and runs each for a
+# few seconds; a crash found becomes a regression input in tests/fuzz/regressions/<target>/,
+# replayed by ctest.
 if(QWR_FUZZ)
-  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
-    message(FATAL_ERROR "QWR_FUZZ needs clang (CMAKE_CXX_COMPILER=clang++)")
-  endif()
   function(qwr_fuzz name)
     cmake_parse_arguments(F "" "" "SOURCES;LIBS" ${ARGN})
     add_executable(${name} ${F_SOURCES})
     target_link_libraries(${name} PRIVATE ${F_LIBS})
     target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+    set_property(GLOBAL APPEND PROPERTY QWR_SANITIZER_TARGETS ${name})
     # the regression inputs (and the seed corpus) replay as a plain test
     set(inputs ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${name})
     if(EXISTS ${inputs})

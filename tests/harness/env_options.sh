@@ -8,13 +8,8 @@
 # Usage: env_options.sh QWR_BINARY
 set -euo pipefail
 qwr="$(realpath "${1:?usage: env_options.sh QWR_BINARY}")"
-command -v python3 > /dev/null || { echo "env_options: FAILED: python3 is missing" >&2; exit 1; }
-tmp="$(mktemp -d /tmp/qwr-env-options.XXXXXX)"
-trap 'rm -rf "$tmp"' EXIT
-fail() {
-  echo "env_options: FAILED: $*" >&2
-  exit 1
-}
+source "$(dirname "${BASH_SOURCE[0]}")/../lib.sh" env_options
+need python3 python3
 cd "$tmp"
 
 # the run id of a dry run's start line ("run <id>: ...")

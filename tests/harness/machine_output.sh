@@ -7,13 +7,8 @@
 # Usage: machine_output.sh QWR_BINARY
 set -euo pipefail
 qwr="$(realpath "${1:?usage: machine_output.sh QWR_BINARY}")"
-command -v python3 > /dev/null || { echo "machine_output: FAILED: python3 is missing" >&2; exit 1; }
-tmp="$(mktemp -d /tmp/qwr-machine-output.XXXXXX)"
-trap 'rm -rf "$tmp"' EXIT
-fail() {
-  echo "machine_output: FAILED: $*" >&2
-  exit 1
-}
+source "$(dirname "${BASH_SOURCE[0]}")/../lib.sh" machine_output
+need python3 python3
 db="$tmp/results.sqlite"
 cd "$tmp"
 

@@ -1,4 +1,4 @@
-qwr_test(reports_tests SOURCES statistics_test.cc builder_test.cc load_test.cc verdict_test.cc
+qwr_test(reports_tests SANITIZER SOURCES statistics_test.cc builder_test.cc load_test.cc verdict_test.cc
                        paper_table_test.cc figures_test.cc
                        degenerate_section_test.cc
          LIBS qwr_reports qwr_db)

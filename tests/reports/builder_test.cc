@@ -28,25 +28,15 @@ using test_util::ReadAll;
 using test_util::ReadCsv;
 using test_util::TempDir;
 
+// MakeRun with the provenance and settings the report shows, CPU time below the wall time
 RunRecord Run(const std::string& env, const std::string& suite, const std::string& algo,
               const std::string& label, uint64_t seed, double half, double final) {
-  RunRecord r;
-  r.run_id = env + "-" + label + "-" + std::to_string(seed);
-  r.algo = algo;
-  r.label = label;
-  r.preset = "paper";
-  r.env = env;
-  r.suite = suite;
-  r.seed = seed;
-  r.status = "done";
-  r.settings = "algo = " + algo + "\nlr = 0.0003\n";
+  RunRecord r = test_util::MakeRun(env, suite, algo, label, seed, half, final, 100.0 + seed);
+  r.settings += "lr = 0.0003\n";
   r.provenance = {
       {"code_version", "abc123"}, {"mujoco_version", "2.2.2"}, {"cpu_model", "TestCPU"}};
-  r.wall_seconds = 100.0 + seed;
   r.cpu_seconds = 90.0 + seed;
-  r.budget = 100000;
-  r.evals = {
-      {0, 0.0, 0.0, 0.0}, {50000, half, 1.0, 50.0 + seed}, {100000, final, 1.0, 100.0 + seed}};
+  r.evals[1].wall_seconds = 50.0 + seed;
   return r;
 }
 

@@ -65,7 +65,7 @@ struct Chains {
   }
 };
 
-DegenerateOptions Fast() {
+DegenerateOptions FastDegenerate() {
   DegenerateOptions o;
   o.reps = 500;
   return o;
@@ -73,7 +73,7 @@ DegenerateOptions Fast() {
 
 TEST_CASE("The verdict shows the case when AWR clones, stays flat, QWR improves, the control too") {
   Chains c;
-  const auto v = ComputeDegenerateVerdicts(c.Make(), Fast());
+  const auto v = ComputeDegenerateVerdicts(c.Make(), FastDegenerate());
   REQUIRE(v.size() == 2);
   CHECK(v[0].env == "ChainContinuous");
   CHECK_FALSE(v[0].control);
@@ -95,19 +95,20 @@ TEST_CASE("The verdict does not show the case when any one condition fails") {
     Chains c;
     // U + 0.1 (1 - U) is about 0.115 on ChainContinuous
     c.premise_awr = 0.2;
-    const auto v = ComputeDegenerateVerdicts(c.Make(), Fast());
+    const auto v = ComputeDegenerateVerdicts(c.Make(), FastDegenerate());
     CHECK(v[0].verdict == Verdict::kDoesNotShow);
     CHECK(v[1].verdict == Verdict::kShows);
   }
   SECTION("AWR does not clone the buffer") {
     Chains c;
     c.agreement = kCloneAgreement - 0.01;
-    CHECK(ComputeDegenerateVerdicts(c.Make(), Fast())[0].verdict == Verdict::kDoesNotShow);
+    CHECK(ComputeDegenerateVerdicts(c.Make(), FastDegenerate())[0].verdict ==
+          Verdict::kDoesNotShow);
   }
   SECTION("the control does not control: the same AWR stays flat where states repeat") {
     Chains c;
     c.control_awr = 0.3;
-    const auto v = ComputeDegenerateVerdicts(c.Make(), Fast());
+    const auto v = ComputeDegenerateVerdicts(c.Make(), FastDegenerate());
     CHECK(v[0].verdict == Verdict::kDoesNotShow);
     CHECK(v[1].verdict == Verdict::kDoesNotShow);
   }
@@ -117,14 +118,14 @@ TEST_CASE("The verdict is insufficient with too few seeds or other AWR settings 
   SECTION("two seeds") {
     Chains c;
     c.seeds = kMinSeeds - 1;
-    const auto v = ComputeDegenerateVerdicts(c.Make(), Fast());
+    const auto v = ComputeDegenerateVerdicts(c.Make(), FastDegenerate());
     CHECK(v[0].verdict == Verdict::kInsufficient);
     CHECK(v[1].verdict == Verdict::kInsufficient);
   }
   SECTION("the control's AWR is another AWR") {
     Chains c;
     c.control_settings = "smooth";
-    const auto v = ComputeDegenerateVerdicts(c.Make(), Fast());
+    const auto v = ComputeDegenerateVerdicts(c.Make(), FastDegenerate());
     CHECK(v[0].verdict == Verdict::kInsufficient);
     CHECK(v[1].verdict == Verdict::kShows);
   }
@@ -134,7 +135,7 @@ TEST_CASE("The verdict is insufficient with too few seeds or other AWR settings 
     for (const RunRecord* r : c.Make()) {
       if (r->algo != "qwr") runs.push_back(r);
     }
-    CHECK(ComputeDegenerateVerdicts(runs, Fast())[0].verdict == Verdict::kInsufficient);
+    CHECK(ComputeDegenerateVerdicts(runs, FastDegenerate())[0].verdict == Verdict::kInsufficient);
   }
 }
 
@@ -142,7 +143,7 @@ TEST_CASE("The rendering writes one CSV row per chain and states the verdict in 
   Chains c;
   const auto runs = c.Make();
   const DegenerateRendering r =
-      RenderDegenerate(ComputeDegenerateVerdicts(runs, Fast()), runs, Fast());
+      RenderDegenerate(ComputeDegenerateVerdicts(runs, FastDegenerate()), runs, FastDegenerate());
   CHECK(r.verdict_csv.rfind("env,verdict,agreement,awr_return,behaviour_return,qwr_return,n_seeds,",
                             0) == 0);
   CHECK(r.verdict_csv.find("\nChainContinuous,shows,1,0,0,1,3,") != std::string::npos);

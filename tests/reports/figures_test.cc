@@ -30,24 +30,10 @@ using test_util::ReadCsv;
 using test_util::ReadCsvRows;
 using test_util::TempDir;
 
-RunRecord Run(const std::string& env, const std::string& suite, const std::string& algo,
-              const std::string& label, uint64_t seed, double final, double wall = 100.0) {
-  RunRecord r;
-  r.run_id = env + "-" + label + "-" + std::to_string(seed);
-  r.algo = algo;
-  r.label = label;
-  r.preset = "paper";
-  r.env = env;
-  r.suite = suite;
-  r.seed = seed;
-  r.status = "done";
-  r.settings = "algo = " + algo + "\n";
-  r.provenance = {{"code_version", "abc123"}};
+RunRecord MixedRun(const std::string& env, const std::string& suite, const std::string& algo,
+                   const std::string& label, uint64_t seed, double final, double wall = 100.0) {
+  RunRecord r = test_util::MakeRun(env, suite, algo, label, seed, final / 2, final, wall);
   r.results_version = "3";
-  r.wall_seconds = wall;
-  r.cpu_seconds = wall;
-  r.budget = 100000;
-  r.evals = {{0, 0.0, 0.0, 0.0}, {50000, final / 2, 1.0, wall / 2}, {100000, final, 1.0, wall}};
   return r;
 }
 
@@ -64,29 +50,30 @@ ReportData MixedData() {
           label == "Random" ? "random" : (label.rfind("AWR", 0) == 0 ? "awr" : "qwr");
       for (uint64_t s = 0; s < 3; ++s) {
         const double base = label == "Random" ? 20 : (label == "AWR-Peng" ? 200 : 1500);
-        d.runs.push_back(Run(env, "mujoco", algo, label, s, base + 37.0 * static_cast<double>(s)));
+        d.runs.push_back(
+            MixedRun(env, "mujoco", algo, label, s, base + 37.0 * static_cast<double>(s)));
       }
     }
   }
   for (const std::string env : {"ChainContinuous", "ChainGrid"}) {
     for (uint64_t s = 0; s < 3; ++s) {
       const double sd = static_cast<double>(s);
-      RunRecord awr = Run(env, "toy", "awr", "AWR-memorizing", s, 0.1 + 0.01 * sd, 20.0);
-      RunRecord smooth = Run(env, "toy", "awr", "AWR-smooth", s, 0.8 + 0.01 * sd, 20.0);
+      RunRecord awr = MixedRun(env, "toy", "awr", "AWR-memorizing", s, 0.1 + 0.01 * sd, 20.0);
+      RunRecord smooth = MixedRun(env, "toy", "awr", "AWR-smooth", s, 0.8 + 0.01 * sd, 20.0);
       for (int i = 1; i <= 10; ++i) {
         awr.iteration_stats.push_back({i, 1000 * i, "buffer_action_agreement", 0.97});
         smooth.iteration_stats.push_back({i, 1000 * i, "buffer_action_agreement", 0.5});
       }
       d.runs.push_back(awr);
       d.runs.push_back(smooth);
-      d.runs.push_back(Run(env, "toy", "qwr", "QWR-LSE", s, 0.9 + 0.01 * sd, 20.0));
-      d.runs.push_back(Run(env, "toy", "random", "Behaviour", s, 0.1 + 0.01 * sd, 20.0));
+      d.runs.push_back(MixedRun(env, "toy", "qwr", "QWR-LSE", s, 0.9 + 0.01 * sd, 20.0));
+      d.runs.push_back(MixedRun(env, "toy", "random", "Behaviour", s, 0.1 + 0.01 * sd, 20.0));
     }
   }
   return d;
 }
 
-ReportOptions Fast() {
+ReportOptions FigureOptions() {
   ReportOptions o;
   o.aggregate_reps = 300;
   o.profile_reps = 100;
@@ -144,7 +131,7 @@ std::string LabelOfEntry(const std::string& entry) { return entry.substr(0, entr
 
 TEST_CASE("A label has one colour in every figure of the report") {
   const fs::path dir = TempDir("figures_colours");
-  BuildReport(MixedData(), Fast(), dir.string());
+  BuildReport(MixedData(), FigureOptions(), dir.string());
   const std::vector<Plot> plots = ReadPlots(dir);
   // Hopper (steps, wall), Walker2d (steps, wall), the profile, two chains of two panels, KL
   REQUIRE(plots.size() == 10);
@@ -238,7 +225,7 @@ TEST_CASE("A 30-character legend entry is written whole and the plot is wide eno
 
 TEST_CASE("No figure is drawn twice: a chain has one figure, curves are not repeated") {
   const fs::path dir = TempDir("figures_unique");
-  BuildReport(MixedData(), Fast(), dir.string());
+  BuildReport(MixedData(), FigureOptions(), dir.string());
   std::map<std::string, std::string> seen;  // env | x | y | label → file
   for (const Plot& p : ReadPlots(dir)) {
     const std::string env = p.title.substr(0, p.title.find(':'));
@@ -270,7 +257,7 @@ TEST_CASE("Wall-clock plots only when some run of the env lasted more than a min
     if (r.env == "Walker2d") r.wall_seconds = 59.0;
   }
   const fs::path dir = TempDir("figures_wall");
-  BuildReport(d, Fast(), dir.string());
+  BuildReport(d, FigureOptions(), dir.string());
   CHECK(fs::exists(dir / "curve_Hopper_wall.svg"));
   CHECK_FALSE(fs::exists(dir / "curve_Walker2d_wall.svg"));
   CHECK(fs::exists(dir / "curve_Walker2d_steps.svg"));
@@ -278,14 +265,14 @@ TEST_CASE("Wall-clock plots only when some run of the env lasted more than a min
 
 TEST_CASE("Every CSV of the report has an ASCII snake_case header and one value per column") {
   ReportData d = MixedData();
-  RunRecord failed = Run("Hopper", "mujoco", "qwr", "QWR-LSE", 9, 1.0);
+  RunRecord failed = MixedRun("Hopper", "mujoco", "qwr", "QWR-LSE", 9, 1.0);
   failed.status = "failed";
   failed.message = "out of memory, \"quoted\"";
   d.runs.push_back(failed);
   for (uint64_t s = 0; s < 2; ++s)
-    d.runs.push_back(Run("Breakout", "minatar", "qwr", "QWR-LSE", s, 5));
+    d.runs.push_back(MixedRun("Breakout", "minatar", "qwr", "QWR-LSE", s, 5));
   const fs::path dir = TempDir("figures_csv");
-  BuildReport(d, Fast(), dir.string());
+  BuildReport(d, FigureOptions(), dir.string());
   const std::regex header("^[a-z0-9_]+(,[a-z0-9_]+)*$");
   int files = 0;
   for (const auto& entry : fs::directory_iterator(dir)) {
@@ -331,7 +318,7 @@ TEST_CASE("Over one task the aggregates are one statistic, the mean with its t-i
     if (r.env == "Hopper") d.runs.push_back(r);
   }
   const fs::path dir = TempDir("figures_one_task");
-  BuildReport(d, Fast(), dir.string());
+  BuildReport(d, FigureOptions(), dir.string());
   const auto agg = ReadCsv(dir / "aggregates.csv");
   REQUIRE(agg.size() == 3);  // AWR-Peng, QWR-LSE, QWR-MAX: no IQM, median or optimality gap
   // normalized by Random's mean 20 + 37 and the best 100K value of Table 1 on Hopper, 1758
@@ -358,7 +345,7 @@ TEST_CASE("Over one task the aggregates are one statistic, the mean with its t-i
 
   // over two tasks: the mean's t-interval (Welch–Satterthwaite) and the bootstrap aggregates
   const fs::path two = TempDir("figures_two_tasks");
-  BuildReport(MixedData(), Fast(), two.string());
+  BuildReport(MixedData(), FigureOptions(), two.string());
   const auto rows = ReadCsv(two / "aggregates.csv");
   const auto mean = FindRow(rows, {{"label", "QWR-MAX"}, {"statistic", "mean"}});
   CHECK(mean.at("tasks") == "2");
@@ -399,7 +386,7 @@ TEST_CASE("Over one task the aggregates are one statistic, the mean with its t-i
 
 TEST_CASE("Per-env differences carry Welch's t-interval, the header the code versions") {
   const fs::path dir = TempDir("figures_welch");
-  BuildReport(MixedData(), Fast(), dir.string());
+  BuildReport(MixedData(), FigureOptions(), dir.string());
   const auto w =
       FindRow(ReadCsv(dir / "welch.csv"), {{"env", "Hopper"}, {"x", "AWR-Peng"}, {"y", "QWR-LSE"}});
   // equal spreads (37 apart, n = 3): se = sqrt(2 · 37² / 3), df = 4

@@ -102,7 +102,7 @@ void WriteGolden(const fs::path& path) {
   AddRun(store, "Ring", "QWR-LSE", 9, {500.0, 600.0, 700.0}, db::RunStatus::kDone, "other");
 }
 
-ReportOptions FastOptions() {
+ReportOptions LoadOptions() {
   ReportOptions o;
   o.aggregate_reps = 500;
   o.profile_reps = 200;
@@ -204,7 +204,7 @@ TEST_CASE("The final-score tables of a stored sweep match numpy's mean, std, med
   WriteGolden(dir / "golden.sqlite");
   db::Store store = db::Store::Open((dir / "golden.sqlite").string());
   const ReportSummary s =
-      BuildReport(LoadReportData(store, std::string("golden")), FastOptions(), dir.string());
+      BuildReport(LoadReportData(store, std::string("golden")), LoadOptions(), dir.string());
   CHECK(s.has_results);
   CHECK(s.runs_total == 19);
   CHECK(s.runs_done == 18);
@@ -316,7 +316,7 @@ TEST_CASE("The training-episode score covers the episodes that ended in the last
   CHECK(a->episodes == 3);
   CHECK_FALSE(TrainingScoreAt(data.runs[2], 30000).has_value());
 
-  BuildReport(data, FastOptions(), dir.string());
+  BuildReport(data, LoadOptions(), dir.string());
   const auto rows = ReadCsv(dir / "final_scores.csv");
   const auto row = FindRow(rows, {{"env", "Ring"}, {"label", "SAC"}, {"step", "30000"}});
   CHECK(D(row, "train_mean") == Approx(7.0));  // mean of 4 and 10

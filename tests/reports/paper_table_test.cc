@@ -43,7 +43,7 @@ RunRecord Mujoco(const std::string& env, const std::string& algo, const std::str
   return r;
 }
 
-ReportOptions Fast() {
+ReportOptions TableReportOptions() {
   ReportOptions o;
   o.aggregate_reps = 200;
   o.profile_reps = 100;
@@ -72,7 +72,7 @@ TEST_CASE("Three configurations under one label are three rows, never three seed
   CHECK(ConfigurationId(d.runs[0]).size() == 8);
 
   const fs::path dir = TempDir("pooled_configurations");
-  BuildReport(d, Fast(), dir.string());
+  BuildReport(d, TableReportOptions(), dir.string());
   const auto rows = ReadCsv(dir / "final_scores.csv");
   REQUIRE(rows.size() == 3);
   for (const auto& row : rows) CHECK(row.at("n") == "1");
@@ -134,7 +134,7 @@ ReportData PaperData() {
 
 TEST_CASE("The paper's whole table: verdicts where there are runs, pending elsewhere") {
   const fs::path dir = TempDir("paper_table");
-  BuildReport(PaperData(), Fast(), dir.string());
+  BuildReport(PaperData(), TableReportOptions(), dir.string());
   const std::string header = ReadAll(dir / "paper_table.csv").substr(0, 200);
   CHECK(header.rfind("env,label,config,n,mean,std,median,ci_lo,ci_hi,train_mean,ep_len,"
                      "paper_mean,paper_std,paper_n,diff,diff_lo,diff_hi,welch_p,holm_p,verdict,",
@@ -204,7 +204,7 @@ TEST_CASE("The summary is the first section and says the state-determines-action
     d.runs.push_back(chain("ChainGrid", "Behaviour", "random", s, 0.3, -1));
   }
   const fs::path dir = TempDir("summary_first");
-  BuildReport(d, Fast(), dir.string());
+  BuildReport(d, TableReportOptions(), dir.string());
   const std::string md = ReadAll(dir / "report.md");
   CHECK(md.find("## ") == md.find("## Summary"));
   const size_t summary = md.find("## Summary"), next = md.find("\n## ", summary + 1);

@@ -3,6 +3,7 @@
 #define QWR_TESTS_REPORTS_TEST_UTIL_H_
 
 #include <catch2/catch.hpp>
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -10,7 +11,32 @@
 #include <string>
 #include <vector>
 
+#include "reports/report_data.h"
+
 namespace qwr::reports::test_util {
+
+// A done run of `algo` under `label`, trained to 100K steps: evaluations at 0, 50K (`half`) and
+// 100K (`final`) steps, `wall` seconds of wall and CPU time.
+inline RunRecord MakeRun(const std::string& env, const std::string& suite, const std::string& algo,
+                         const std::string& label, uint64_t seed, double half, double final,
+                         double wall) {
+  RunRecord r;
+  r.run_id = env + "-" + label + "-" + std::to_string(seed);
+  r.algo = algo;
+  r.label = label;
+  r.preset = "paper";
+  r.env = env;
+  r.suite = suite;
+  r.seed = seed;
+  r.status = "done";
+  r.settings = "algo = " + algo + "\n";
+  r.provenance = {{"code_version", "abc123"}};
+  r.wall_seconds = wall;
+  r.cpu_seconds = wall;
+  r.budget = 100000;
+  r.evals = {{0, 0.0, 0.0, 0.0}, {50000, half, 1.0, wall / 2}, {100000, final, 1.0, wall}};
+  return r;
+}
 
 inline std::string ReadAll(const std::filesystem::path& p) {
   std::ifstream in(p, std::ios::binary);

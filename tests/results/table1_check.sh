@@ -10,17 +10,12 @@ set -euo pipefail
 qwr="$(realpath "${1:?usage: table1_check.sh QWR_BINARY SOURCE_DIR}")"
 src="$(realpath "${2:?usage: table1_check.sh QWR_BINARY SOURCE_DIR}")"
 db="$src/results/table1.sqlite"
-fail() {
-  echo "table1_check: FAILED: $*" >&2
-  exit 1
-}
+source "$(dirname "${BASH_SOURCE[0]}")/../lib.sh" table1_check
 [ -f "$db" ] || fail "$db is missing"
 [ -e "$db-wal" ] && fail "$db-wal exists: checkpoint the database out of WAL before committing"
 [ "$(sqlite3 "$db" 'PRAGMA integrity_check')" = ok ] || fail "integrity_check of $db"
 [ "$(sqlite3 "$db" 'PRAGMA journal_mode')" = delete ] || fail "$db is not in journal mode delete"
 
-tmp="$(mktemp -d /tmp/qwr-table1.XXXXXX)"
-trap 'rm -rf "$tmp"' EXIT
 # work on a copy: nothing here may write beside the committed file
 cp "$db" "$tmp/table1.sqlite"
 "$qwr" sweep "$src/sweeps/paper-mujoco.toml" --db "$tmp/table1.sqlite" --dry-run > "$tmp/plan.txt"

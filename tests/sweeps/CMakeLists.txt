@@ -1,4 +1,4 @@
-qwr_test(sweeps_tests SOURCES spec_test.cc plan_test.cc filter_test.cc runner_test.cc slurm_test.cc
+qwr_test(sweeps_tests SANITIZER SOURCES spec_test.cc plan_test.cc filter_test.cc runner_test.cc slurm_test.cc
          LIBS qwr_sweeps)
 
 # end to end with the real binary: plan errors, dry run, a SIGKILLed sweep resumed to completion,

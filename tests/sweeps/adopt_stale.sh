@@ -14,13 +14,8 @@
 set -euo pipefail
 qwr="$(realpath "${1:?usage: adopt_stale.sh QWR_BINARY SOURCE_DIR}")"
 src="$(realpath "${2:?usage: adopt_stale.sh QWR_BINARY SOURCE_DIR}")"
-command -v sqlite3 > /dev/null || { echo "adopt_stale: FAILED: the sqlite3 CLI is missing" >&2; exit 1; }
-tmp="$(mktemp -d /tmp/qwr-adopt-stale.XXXXXX)"
-trap 'rm -rf "$tmp"' EXIT
-fail() {
-  echo "adopt_stale: FAILED: $*" >&2
-  exit 1
-}
+source "$(dirname "${BASH_SOURCE[0]}")/../lib.sh" adopt_stale
+need sqlite3 "the sqlite3 CLI"
 cd "$tmp"
 db="$tmp/runs.sqlite"
 q() { sqlite3 "$db" "$1"; }

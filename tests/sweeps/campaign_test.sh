@@ -16,13 +16,9 @@
 set -euo pipefail
 qwr="$(realpath "${1:?usage: campaign_test.sh QWR_BINARY SOURCE_DIR}")"
 src="$(realpath "${2:?usage: campaign_test.sh QWR_BINARY SOURCE_DIR}")"
-tmp="$(mktemp -d /tmp/qwr-campaign-test.XXXXXX)"
+source "$(dirname "${BASH_SOURCE[0]}")/../lib.sh" campaign_test
 started=()
 
-fail() {
-  echo "campaign_test: FAILED: $*" >&2
-  exit 1
-}
 cleanup() {
   local rc=$?
   set +e

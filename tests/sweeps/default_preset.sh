@@ -6,13 +6,8 @@
 # Usage: default_preset.sh QWR_BINARY
 set -euo pipefail
 qwr="$(realpath "${1:?usage: default_preset.sh QWR_BINARY}")"
-command -v sqlite3 > /dev/null || { echo "default_preset: FAILED: the sqlite3 CLI is missing" >&2; exit 1; }
-tmp="$(mktemp -d /tmp/qwr-default-preset.XXXXXX)"
-trap 'rm -rf "$tmp"' EXIT
-fail() {
-  echo "default_preset: FAILED: $*" >&2
-  exit 1
-}
+source "$(dirname "${BASH_SOURCE[0]}")/../lib.sh" default_preset
+need sqlite3 "the sqlite3 CLI"
 
 cat > "$tmp/sweep.toml" << 'TOML'
 name = "defaults-e2e"

@@ -14,14 +14,10 @@
 set -euo pipefail
 
 qwr="$(realpath "${1:?usage: local_sweep.sh QWR_BINARY}")"
-command -v sqlite3 > /dev/null || { echo "local_sweep: FAILED: the sqlite3 CLI is missing" >&2; exit 1; }
-tmp="$(mktemp -d /tmp/qwr-local-sweep.XXXXXX)"
+source "$(dirname "${BASH_SOURCE[0]}")/../lib.sh" local_sweep
+need sqlite3 "the sqlite3 CLI"
 sweep_pid=""
 
-fail() {
-  echo "local_sweep: FAILED: $*" >&2
-  exit 1
-}
 
 # qwr processes working in our temporary folder
 our_processes() {

@@ -1,1 +1,1 @@
-qwr_test(ppo_tests SOURCES ppo_test.cc LIBS qwr_algorithms)
+qwr_test(ppo_tests SANITIZER SOURCES ppo_test.cc LIBS qwr_algorithms)

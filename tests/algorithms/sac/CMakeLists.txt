@@ -1,1 +1,1 @@
-qwr_test(sac_tests SOURCES sac_test.cc LIBS qwr_algorithms)
+qwr_test(sac_tests SANITIZER SOURCES sac_test.cc LIBS qwr_algorithms)

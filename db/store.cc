@@ -1228,6 +1228,8 @@ void Store::MergeOne(const std::string& shard, const std::string& alias) {
       Fail(fmt::format("cannot read table {} of shard {}: {}", t.name, shard, msg));
     }
   }
+  // a shard's checkpoint files stay the shard's: the merged runs point at none
+  Exec(fmt::format("UPDATE temp.{}_runs SET checkpoint_path = ''", alias));
 }
 
 void Store::ExportCsv(const std::string& dir) {

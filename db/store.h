@@ -362,7 +362,9 @@ class Store {
   // here is copied. Repeating a merge changes nothing. Throws core::RuntimeError naming the
   // shard if it is missing, not a database, or of a newer schema version; a shard of an older
   // schema is read as the migration would have made it (sweep membership from its runs' sweep
-  // and label columns, no archives).
+  // and label columns, no archives). A merged run row points at no checkpoint: the shard's
+  // checkpoint files stay the shard's, so extending the run here needs --checkpoint-dir naming
+  // them (their rows digest must match) or --restart.
   void Merge(const std::vector<std::string>& shard_paths);
 
   // Writes <dir>/<table>.csv for every table: a header row, then the rows in primary-key order,

@@ -484,6 +484,10 @@ TEST_CASE("Merging shards twice gives the same rows as merging them once") {
   CHECK(got_a.env_steps == 3000);
   // run b was replaced by shard 2's row, which is further along
   CHECK(main.GetRun(b.run_id)->env_steps == 2000);
+  // the shards' checkpoint files stay theirs (issue 26, item 2)
+  REQUIRE_FALSE(Store::Open(shard1).GetRun(a.run_id)->checkpoint_path.empty());
+  CHECK(got_a.checkpoint_path.empty());
+  CHECK(main.GetRun(b.run_id)->checkpoint_path.empty());
   CHECK(main.IntegrityCheck() == "ok");
   const uint64_t hash = ContentHash(main_path);
   main.Merge({shard1, shard2});

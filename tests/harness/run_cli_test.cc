@@ -1229,19 +1229,36 @@ TEST_CASE("Extending a run whose checkpoint is in another folder resumes it and 
   RequireSame(ReadResults(db, run_id), want);
 }
 
-TEST_CASE("Extending on a merged database resumes from the shard's checkpoint",
-          "[harness][cli][resume][issue13]") {
+// issue 26, item 2: a merge never hands the shard's checkpoint files to the target
+TEST_CASE("A merged run points at no checkpoint; --checkpoint-dir naming the shard's extends it",
+          "[harness][cli][resume][issue13][issue26]") {
   TempDir dir;
   const std::string shard = dir / "shard.sqlite", merged = dir / "merged.sqlite";
+  const std::string task_checkpoints = dir / "task-checkpoints";
   const std::string run_id = QwrRunId();
-  REQUIRE(RunQwr(With(QwrArgs(shard, 1000), {"--checkpoint-dir", dir / "task-checkpoints"}), dir)
-              .exit_code == 0);
+  REQUIRE(
+      RunQwr(With(QwrArgs(shard, 1000), {"--checkpoint-dir", task_checkpoints}), dir).exit_code ==
+      0);
   const Outcome merge = RunQwr({"db", "merge", shard, "--into", merged}, dir);
   INFO(merge.err);
   REQUIRE(merge.exit_code == 0);
+  auto run = ReadRun(merged, run_id);
+  REQUIRE(run);
+  CHECK(run->checkpoint_path.empty());
+  CHECK_FALSE(ReadRun(shard, run_id)->checkpoint_path.empty());
   const std::vector<double> recorded = RecordedTimes(merged, run_id);
   REQUIRE(recorded.size() == 2);
-  const Outcome extended = RunQwr(QwrArgs(merged, 2000), dir);
+
+  // without the shard's files: refused, naming the way on, and nothing changes
+  const Outcome refused = RunQwr(QwrArgs(merged, 2000), dir);
+  INFO(refused.err);
+  CHECK(refused.exit_code == 2);
+  CHECK(refused.err.find("--checkpoint-dir") != std::string::npos);
+  CHECK(RecordedTimes(merged, run_id) == recorded);
+
+  // naming them on purpose: the rows digest matches the merged copies, so the run extends
+  const Outcome extended =
+      RunQwr(With(QwrArgs(merged, 2000), {"--checkpoint-dir", task_checkpoints}), dir);
   INFO(extended.err);
   REQUIRE(extended.exit_code == 0);
   const std::vector<double> after = RecordedTimes(merged, run_id);

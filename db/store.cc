@@ -1148,6 +1148,14 @@ void Store::Merge(const std::vector<std::string>& shard_paths) {
   }
   Transaction tx(*this);
   for (const std::string& a : aliases) {
+    // the runs this shard has further along than we do (or we lack): every row of theirs
+    // comes from this shard and none from elsewhere, so two attempts at a run never mix
+    Exec(fmt::format(
+        "CREATE TEMP TABLE {0}_ahead AS SELECT s.run_id FROM temp.{0}_runs s "
+        "LEFT JOIN main.runs m ON m.run_id = s.run_id WHERE m.run_id IS NULL OR "
+        "s.env_steps > m.env_steps OR (s.env_steps = m.env_steps AND s.status = 'done' AND "
+        "m.status <> 'done')",
+        a));
     // runs: copy new ones; replace ours only by a row that is further along
     Exec(fmt::format(
         "INSERT INTO main.runs ({0}) SELECT {0} FROM temp.{1}_runs WHERE true "
@@ -1166,9 +1174,23 @@ void Store::Merge(const std::vector<std::string>& shard_paths) {
         "excluded.status = 'done' AND runs.status <> 'done')",
         kRunColumns, a));
     for (const TableInfo& t : kTables) {
-      if (std::string_view(t.name) == "runs") continue;
-      Exec(fmt::format("INSERT OR IGNORE INTO main.{0} SELECT * FROM temp.{1}_{0}", t.name, a));
+      const std::string_view name = t.name;
+      if (name == "runs") continue;
+      if (name == "iterations" || name == "evals" || name == "iteration_stats" ||
+          name == "episodes") {
+        // a run's results: all of them from the shard that is ahead, else ours stay as they are
+        Exec(fmt::format("DELETE FROM main.{0} WHERE run_id IN (SELECT run_id FROM temp.{1}_ahead)",
+                         t.name, a));
+        Exec(
+            fmt::format("INSERT INTO main.{0} SELECT * FROM temp.{1}_{0} "
+                        "WHERE run_id IN (SELECT run_id FROM temp.{1}_ahead)",
+                        t.name, a));
+      } else {
+        // sweeps, memberships and archives: the union
+        Exec(fmt::format("INSERT OR IGNORE INTO main.{0} SELECT * FROM temp.{1}_{0}", t.name, a));
+      }
     }
+    Exec(fmt::format("DROP TABLE temp.{}_ahead", a));
   }
   tx.Commit();
 }

@@ -7,8 +7,8 @@
 //   - WAL does not work over a network file system: on a cluster every array task writes its own
 //     shard database, and Merge() folds the shards into the main database afterwards;
 //   - every primary key is deterministic (run id from core::RunId, iteration numbers, env steps,
-//     episode indices, statistic names), so INSERT OR IGNORE makes re-inserts and merges
-//     idempotent.
+//     episode indices, statistic names), so INSERT OR IGNORE makes re-inserts idempotent
+//     (merges are, by their own rule: Merge()).
 // Schema versions live in PRAGMA user_version and are upgraded by forward migrations; a database
 // written by a newer schema is refused.
 //
@@ -356,15 +356,17 @@ class Store {
 
   // Folds the shard databases into this one in a single transaction: either every shard is
   // merged or, on any error, nothing is. Every shard is checked before the first row is copied;
-  // a shard that is this database itself is refused (core::UsageError). Child rows are inserted
-  // with INSERT OR IGNORE. A shard's run row replaces this database's row only if it is further
-  // along: more env_steps, or as many env_steps and done where this one is not; a run missing
-  // here is copied. Repeating a merge changes nothing. Throws core::RuntimeError naming the
-  // shard if it is missing, not a database, or of a newer schema version; a shard of an older
-  // schema is read as the migration would have made it (sweep membership from its runs' sweep
-  // and label columns, no archives). A merged run row points at no checkpoint: the shard's
-  // checkpoint files stay the shard's, so extending the run here needs --checkpoint-dir naming
-  // them (their rows digest must match) or --restart.
+  // a shard that is this database itself is refused (core::UsageError). A shard's run replaces
+  // this database's only if it is further along: more env_steps, or as many env_steps and done
+  // where this one is not; a run missing here is copied. A run's results (iterations,
+  // evaluations, statistics, episodes) always come whole from one database: the shard's when
+  // its run replaces ours, else ours untouched, so two attempts at one run never mix. Sweeps,
+  // sweep memberships and archives are the union. Repeating a merge changes nothing. Throws
+  // core::RuntimeError naming the shard if it is missing, not a database, or of a newer schema
+  // version; a shard of an older schema is read as the migration would have made it (sweep
+  // membership from its runs' sweep and label columns, no archives). A merged run row points at no
+  // checkpoint: the shard's checkpoint files stay the shard's, so extending the run here needs
+  // --checkpoint-dir naming them (their rows digest must match) or --restart.
   void Merge(const std::vector<std::string>& shard_paths);
 
   // Writes <dir>/<table>.csv for every table: a header row, then the rows in primary-key order,

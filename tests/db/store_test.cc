@@ -496,6 +496,49 @@ TEST_CASE("Merging shards twice gives the same rows as merging them once") {
   CHECK(ContentHash(main_path) == hash);
 }
 
+// issue 26, item 4: two attempts at one run in two shards (1 evaluation episode to 2000 steps,
+// 50 to 3000 steps) merge, in either order, into the further one's rows only
+TEST_CASE("A merge takes all of a run's rows from the shard that is furthest along") {
+  const std::string dir = TempDir("merge_attempts");
+  const std::string short_path = dir + "/short.db", long_path = dir + "/long.db";
+  const RunRecord run = MakeRun("A", 1);
+  {
+    Store s = Store::Open(short_path);
+    s.UpsertRun(run);
+    for (int k = 1; k <= 2; ++k) {
+      IterationRecord it = MakeIteration(k);
+      it.eval->episodes = 1;
+      it.eval->mean_return += 1000.0;
+      it.stats[0].value += 1.0;
+      it.episodes[0].episode_return += 7.0;
+      s.RecordIteration(run.run_id, it);
+    }
+    Store l = Store::Open(long_path);
+    l.UpsertRun(run);
+    for (int k = 1; k <= 3; ++k) {
+      IterationRecord it = MakeIteration(k);
+      it.eval->episodes = 50;
+      l.RecordIteration(run.run_id, it);
+    }
+  }
+  Store want = Store::Open(long_path);
+  for (const std::vector<std::string>& order :
+       {std::vector<std::string>{short_path, long_path}, {long_path, short_path}}) {
+    const std::string path = dir + "/merged" + std::to_string(order[0] == long_path) + ".db";
+    Store main = Store::Open(path);
+    main.Merge(order);
+    if (order[0] == short_path) main.Merge({short_path});  // a later, shorter shard changes nothing
+    CHECK(main.GetRun(run.run_id)->env_steps == 3000);
+    const auto evals = main.Evals(run.run_id);
+    REQUIRE(evals.size() == 3);
+    for (const auto& e : evals) CHECK(e.episodes == 50);
+    CHECK(main.IterationStats(run.run_id).size() == want.IterationStats(run.run_id).size());
+    CHECK(main.Episodes(run.run_id).size() == 3);
+    // every row (values, wall and recorded times) is the long shard's
+    CHECK(main.RowsDigest(run.run_id, 3) == want.RowsDigest(run.run_id, 3));
+  }
+}
+
 TEST_CASE("A shard of another schema version or a non-database shard is refused by name") {
   const std::string dir = TempDir("merge_refuse");
   const std::string main_path = dir + "/main.db";

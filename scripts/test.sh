@@ -61,7 +61,7 @@ cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DQWR_WERROR=ON -DQWR
   -DQWR_BUILD_BENCH=ON "${launcher[@]}"
 cmake --build "$build" -j "$(nproc)"
 step_done release-build
-(cd "$build" && ctest --output-on-failure -j "$(nproc)")
+(cd "$build" && ctest --output-on-failure --no-tests=error -j "$(nproc)")
 step_done release-ctest
 
 if [ "${QWR_SKIP_SANITIZERS:-0}" = 1 ]; then
@@ -89,7 +89,7 @@ step_done sanitizer-build
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:strict_string_checks=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 # their tests (label sanitizer), plus the fuzz regression replays (label fuzz)
-(cd "$asan_build" && ctest --output-on-failure -j "$(nproc)" -L '^(sanitizer|fuzz)$')
+(cd "$asan_build" && ctest --output-on-failure --no-tests=error -j "$(nproc)" -L '^(sanitizer|fuzz)$')
 step_done sanitizer-ctest
 
 # fuzzing: the three targets at once (one core each would leave one idle for a third of the

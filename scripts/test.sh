@@ -89,7 +89,8 @@ step_done sanitizer-build
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:strict_string_checks=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 # their tests (label sanitizer), plus the fuzz regression replays (label fuzz)
-(cd "$asan_build" && ctest --output-on-failure --no-tests=error -j "$(nproc)" -L '^(sanitizer|fuzz)$')
+(cd "$asan_build" &&
+  ctest --output-on-failure --no-tests=error -j "$(nproc)" -L '^(sanitizer|fuzz)$')
 step_done sanitizer-ctest
 
 # fuzzing: the three targets at once (one core each would leave one idle for a third of the

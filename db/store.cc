@@ -400,6 +400,11 @@ Store Store::Open(const std::string& path, StoreOptions options) {
     store.Fail("no such file");
   }
   if (std::filesystem::is_directory(path)) store.Fail("is a folder, not a database file");
+  // a FIFO, socket or device would hang or fail inside SQLite: only regular files (or a link to
+  // one) are databases
+  if (std::filesystem::exists(path) && !std::filesystem::is_regular_file(path)) {
+    store.Fail("is not a regular file (a FIFO, socket or device), so not a database file");
+  }
   const int flags =
       store.options_.read_only
           ? SQLITE_OPEN_READONLY

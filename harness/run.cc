@@ -19,6 +19,7 @@
 #include "core/error.h"
 #include "core/hash.h"
 #include "core/interrupt.h"
+#include "core/label.h"
 #include "core/process.h"
 #include "core/provenance.h"
 #include "core/serialize.h"
@@ -805,6 +806,10 @@ void CheckRunOptions(const RunOptions& options) {
         fmt::format("--stale-lease-seconds must be positive, got {}", options.stale_lease_seconds));
   }
   if (options.db_path.empty()) throw core::UsageError("--db must name a database file, got ''");
+  if (const std::string problem = core::LabelProblem(options.label); !problem.empty()) {
+    throw core::UsageError(
+        fmt::format("--label '{}' {}", core::TerminalSafe(options.label), problem));
+  }
   if (options.budget_steps && *options.budget_steps <= 0) {
     throw core::UsageError(fmt::format("--steps must be a positive number of env steps, got {}",
                                        *options.budget_steps));

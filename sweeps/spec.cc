@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/label.h"
 #include "core/strings.h"
 
 namespace qwr::sweeps {
@@ -201,6 +202,10 @@ Entry ParseEntry(const Context& ctx, const toml::table& table, const Defaults& d
     return *n;
   };
   e.label = GetString(ctx, required("label"), "label", /*allow_empty=*/false);
+  if (const std::string problem = core::LabelProblem(e.label); !problem.empty()) {
+    ctx.Fail(required("label").source(),
+             fmt::format("label '{}' {}", core::TerminalSafe(e.label), problem));
+  }
   e.algo = GetString(ctx, required("algo"), "algo", /*allow_empty=*/false);
   if (const toml::node* n = table.get("preset")) {
     e.preset = GetString(ctx, *n, "preset", /*allow_empty=*/true);

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "core/error.h"
+#include "core/label.h"
 
 namespace qwr::core {
 namespace {
@@ -45,6 +46,17 @@ TEST_CASE("ThrowUnknown names the kind, the name, the nearest valid one and all 
           "unknown environment 'Hoper' (did you mean 'Hopper'?); valid: Hopper, Humanoid");
   }
   CHECK_THROWS_WITH(ThrowUnknown("preset", "x", {}), "unknown preset 'x'; valid: ");
+}
+
+TEST_CASE("LabelProblem accepts the campaign's labels and names what is wrong with others") {
+  for (const char* ok : {"QWR-LSE", "AWR-trax", "AWR (matched)", "x"})
+    CHECK(LabelProblem(ok).empty());
+  CHECK_THAT(LabelProblem(std::string(101, 'a')), Catch::Contains("101 bytes long"));
+  CHECK(LabelProblem(std::string(100, 'a')).empty());
+  CHECK_THAT(LabelProblem(" "), Catch::Contains("only spaces"));
+  CHECK_THAT(LabelProblem("QWR "), Catch::Contains("ends with a space"));
+  CHECK_THAT(LabelProblem("a\nb"), Catch::Contains("control character"));
+  CHECK_THAT(LabelProblem("a\x1b[31m"), Catch::Contains("control character"));
 }
 
 }  // namespace

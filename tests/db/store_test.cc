@@ -2,6 +2,7 @@
 #include "db/store.h"
 
 #include <sqlite3.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -536,6 +537,25 @@ TEST_CASE("A merge takes all of a run's rows from the shard that is furthest alo
     CHECK(main.Episodes(run.run_id).size() == 3);
     // every row (values, wall and recorded times) is the long shard's
     CHECK(main.RowsDigest(run.run_id, 3) == want.RowsDigest(run.run_id, 3));
+  }
+}
+
+// issue 26, item 9: a FIFO given as the database used to hang in SQLite
+TEST_CASE("A FIFO or a folder given as the database is refused by name, read-only or not") {
+  const std::string dir = TempDir("fifo");
+  const std::string fifo = dir + "/results.sqlite";
+  REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
+  for (const bool read_only : {false, true}) {
+    StoreOptions options;
+    options.read_only = read_only;
+    try {
+      Store::Open(fifo, options);
+      FAIL("a FIFO opened as a database");
+    } catch (const core::RuntimeError& e) {
+      CHECK(std::string(e.what()).find(fifo) != std::string::npos);
+      CHECK(std::string(e.what()).find("not a regular file") != std::string::npos);
+    }
+    CHECK_THROWS_WITH(Store::Open(dir, options), Catch::Contains("is a folder"));
   }
 }
 

@@ -561,6 +561,20 @@ TEST_CASE("Extending a finished QWR run to a larger budget equals a run made wit
   RequireSame(ReadResults(db, run_id), want);
 }
 
+// issue 26, items 9 and 10: a label that cannot name files or table rows is refused up front
+TEST_CASE("qwr run refuses a blank or overlong label with exit 2 and stores nothing",
+          "[harness][cli][issue26]") {
+  TempDir dir;
+  const std::string db = dir / "labels.sqlite";
+  for (const std::string& label : {std::string("  "), std::string(300, 'L')}) {
+    const Outcome refused = RunQwr(With(QwrArgs(db, 500), {"--label", label}), dir);
+    INFO(refused.err);
+    CHECK(refused.exit_code == 2);
+    CHECK(refused.err.find("--label") != std::string::npos);
+  }
+  CHECK_FALSE(fs::exists(db));
+}
+
 // issue 24, items 1 and 2
 TEST_CASE("qwr run says what it starts, resumes and extends, and --dry-run how far it is",
           "[harness][cli][start]") {
@@ -1587,7 +1601,19 @@ TEST_CASE("Labels with control characters reach neither the terminal nor the SVG
   TempDir dir;
   const std::string db = dir / "esc.sqlite";
   const std::string label = "=cmd|evil\x1b]0;pwned\x07";
-  REQUIRE(RunQwr(With(QwrArgs(db, 500), {"--label", label}), dir).exit_code == 0);
+  // refused as a --label (issue 26), but a database made elsewhere may hold one: store it there
+  CHECK(RunQwr(With(QwrArgs(db, 500), {"--label", label}), dir).exit_code == 2);
+  REQUIRE(RunQwr(With(QwrArgs(db, 500), {"--label", "plain"}), dir).exit_code == 0);
+  {
+    sqlite3* raw = nullptr;
+    REQUIRE(sqlite3_open(db.c_str(), &raw) == SQLITE_OK);
+    sqlite3_stmt* stmt = nullptr;
+    REQUIRE(sqlite3_prepare_v2(raw, "UPDATE runs SET label = ?1", -1, &stmt, nullptr) == SQLITE_OK);
+    sqlite3_bind_text(stmt, 1, label.c_str(), -1, SQLITE_TRANSIENT);
+    CHECK(sqlite3_step(stmt) == SQLITE_DONE);
+    sqlite3_finalize(stmt);
+    sqlite3_close(raw);
+  }
   const Outcome ls = RunQwr({"db", "ls", "--db", db}, dir);
   REQUIRE(ls.exit_code == 0);
   CHECK(ls.out.find('\x1b') == std::string::npos);

@@ -88,6 +88,20 @@ TEST_CASE("A TOML syntax error reports file, line and column") {
   CHECK_THAT(message, Catch::StartsWith("t.toml:5:10: TOML syntax error"));
 }
 
+// issue 26, item 9: a 300-character label used to abort the sweep at its first cell (its log
+// file name too long); item 10: a whitespace-only label was accepted
+TEST_CASE("A label that is too long, blank or holds a control character is refused where it is") {
+  auto entry = [](const std::string& label) {
+    return std::string(kHead) + "[[entry]]\nlabel = \"" + label + "\"\nalgo = \"qwr\"\n";
+  };
+  CHECK_THAT(ErrorOf(entry(std::string(300, 'x'))),
+             Catch::StartsWith("t.toml:6:9: label '") && Catch::Contains("is 300 bytes long"));
+  CHECK_THAT(ErrorOf(entry("   ")), Catch::Contains("starts or ends with a space"));
+  CHECK_THAT(ErrorOf(entry("a\\tb")), Catch::Contains("control character"));
+  CHECK(ErrorOf(entry(std::string(100, 'x'))).empty());
+  CHECK(ErrorOf(entry("AWR (matched)")).empty());
+}
+
 TEST_CASE("An unknown top-level key names its position and the nearest valid key") {
   const std::string message = ErrorOf(
       "name = \"s\"\n"

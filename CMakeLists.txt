@@ -46,7 +46,6 @@ if(QWR_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 
-
 # what this configuration builds beyond the libraries and the qwr binary: only what was asked for
 set(_qwr_fuzz OFF)
 if(QWR_FUZZ)

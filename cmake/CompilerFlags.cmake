@@ -27,7 +27,7 @@ target_compile_definitions(qwr_flags INTERFACE EIGEN_DONT_PARALLELIZE EIGEN_MPL2
 # the fuzz targets' coverage hooks (QWR_FUZZ, clang): on every object, so that libFuzzer is
 # guided through the parsers and loaders it feeds, except in Eigen's and qwr::nn's numeric code
 # (tests/fuzz/coverage-ignorelist.txt), where the hooks on every loop made the training in the
-# sanitizer build's tests 2.5 times slower and guide no fuzz target. The list's digest is a
+# sanitizer build's tests 2.4 times slower and guide no fuzz target. The list's digest is a
 # definition, so that a compiler cache misses when the list changes.
 if(QWR_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")

@@ -32,64 +32,11 @@ std::map<CLI::App*, std::function<int()>>& Handlers() {
   return handlers;
 }
 
-// read-only commands open the file read-only: they never create, migrate or switch a database
-// to WAL, and refuse a file without the qwr schema
-db::Store OpenExisting(const std::string& path) {
-  db::StoreOptions options;
-  options.read_only = true;
-  return db::Store::Open(path, options);
-}
-
 // "11" or "4x10x10"
 std::string ShapeText(const std::vector<int>& shape) {
   std::string out;
   for (size_t i = 0; i < shape.size(); ++i) out += (i ? "x" : "") + std::to_string(shape[i]);
   return out;
-}
-
-// a run as a JSON object: what it is, where it stands, its last evaluation
-core::JsonObject RunJson(const db::RunRecord& r, const std::vector<db::EvalRecord>& evals) {
-  core::JsonObject o;
-  o.Str("run_id", r.run_id)
-      .Str("algo", r.algo)
-      .Str("preset", r.preset)
-      .Str("label", r.label)
-      .Str("env", r.env)
-      .Str("suite", r.suite)
-      .UInt("seed", r.seed)
-      .Str("status", db::StatusName(r.status))
-      .Str("message", r.message)
-      .Int("env_steps", r.env_steps)
-      .Int("budget_steps", r.budget_steps)
-      .Int("iterations", r.iterations);
-  if (evals.empty()) {
-    o.Null("last_eval").Null("last_eval_env_steps");
-  } else {
-    o.Num("last_eval", evals.back().mean_return).Int("last_eval_env_steps", evals.back().env_steps);
-  }
-  o.Num("wall_seconds", r.wall_seconds).Num("cpu_seconds", r.cpu_seconds);
-  if (r.checkpoint_path.empty()) {
-    o.Null("checkpoint");
-  } else {
-    o.Str("checkpoint", r.checkpoint_path);
-  }
-  return o;
-}
-
-// key=value lines as a JSON object of strings (a line without '=' is kept whole, as its key)
-std::string LinesJson(const std::string& text) {
-  core::JsonObject o;
-  size_t at = 0;
-  while (at < text.size()) {
-    const size_t end = std::min(text.find('\n', at), text.size());
-    const std::string_view line = std::string_view(text).substr(at, end - at);
-    const size_t eq = line.find('=');
-    if (!line.empty()) {
-      o.Str(line.substr(0, eq), eq == std::string_view::npos ? "" : line.substr(eq + 1));
-    }
-    at = end + 1;
-  }
-  return o.Text();
 }
 
 // qwr envs [NAME]
@@ -373,227 +320,41 @@ void AddVerify(CLI::App& app) {
   });
 }
 
-// qwr db ls | show RUN | export --csv DIR | merge SHARD... --into DB
-void AddDb(CLI::App& app) {
-  CLI::App* group = app.add_subcommand("db", "inspect, export and merge databases");
-  group->require_subcommand(1);
-  auto db = std::make_shared<std::string>("results.sqlite");
-  group->add_option("--db", *db, "SQLite database")->capture_default_str();
+}  // namespace
 
-  // `qwr db --db X ls` and `qwr db ls --db X` both work
-  auto db_flag = [db](CLI::App* sub) {
-    sub->add_option("--db", *db, "SQLite database")->capture_default_str();
-  };
-
-  CLI::App* ls = group->add_subcommand(
-      "ls", "list runs, sorted by label, env and seed (the label a sweep gives them with --sweep)");
-  db_flag(ls);
-  auto ls_env = std::make_shared<std::string>();
-  auto ls_label = std::make_shared<std::string>();
-  auto ls_status = std::make_shared<std::string>();
-  auto ls_sweep = std::make_shared<std::string>();
-  auto ls_json = std::make_shared<bool>(false);
-  ls->add_option("--env", *ls_env, "only the runs on this environment");
-  ls->add_option("--label", *ls_label, "only the runs with this label");
-  ls->add_option("--status", *ls_status,
-                 "only the runs in this status: pending, running, done, failed, diverged, "
-                 "interrupted");
-  ls->add_option("--sweep", *ls_sweep, "only the members of this sweep, under its labels");
-  ls->add_flag("--json", *ls_json, "print the runs as one JSON array");
-  AddCommand(app, ls, [=] {
-    db::Store store = OpenExisting(*db);
-    db::RunFilter filter;
-    if (!ls_status->empty()) {
-      std::vector<std::string> names;
-      for (const db::RunStatus st :
-           {db::RunStatus::kPending, db::RunStatus::kRunning, db::RunStatus::kDone,
-            db::RunStatus::kFailed, db::RunStatus::kDiverged, db::RunStatus::kInterrupted}) {
-        names.emplace_back(db::StatusName(st));
-        if (names.back() == *ls_status) filter.status = st;
-      }
-      if (!filter.status) core::ThrowUnknown("status", *ls_status, names);
-    }
-    if (!ls_env->empty() && !std::ranges::count(envs::EnvNames(), *ls_env)) {
-      core::ThrowUnknown("environment", *ls_env, envs::EnvNames());
-    }
-    // a sweep's members carry the sweep's labels
-    std::map<std::string, std::string> sweep_labels;
-    if (!ls_sweep->empty()) {
-      std::vector<std::string> sweeps;
-      for (const db::SweepRecord& sw : store.Sweeps()) sweeps.push_back(sw.name);
-      for (const db::SweepMember& m : store.SweepMembers()) {
-        if (!std::ranges::count(sweeps, m.sweep)) sweeps.push_back(m.sweep);
-      }
-      if (sweeps.empty()) {
-        throw core::UsageError(
-            fmt::format("unknown sweep '{}': {} holds no sweep", *ls_sweep, *db));
-      }
-      if (!std::ranges::count(sweeps, *ls_sweep)) core::ThrowUnknown("sweep", *ls_sweep, sweeps);
-      filter.sweep = *ls_sweep;
-      for (const db::SweepMember& m : store.SweepMembers(*ls_sweep)) {
-        sweep_labels[m.run_id] = m.label;
-      }
-    }
-    std::vector<db::RunRecord> runs = store.ListRuns(filter);
-    for (db::RunRecord& r : runs) {
-      if (auto it = sweep_labels.find(r.run_id); it != sweep_labels.end()) r.label = it->second;
-    }
-    if (!ls_label->empty()) {
-      std::vector<std::string> labels;
-      for (const db::RunRecord& r : runs) {
-        if (!std::ranges::count(labels, r.label)) labels.push_back(r.label);
-      }
-      if (!std::ranges::count(labels, *ls_label)) {
-        core::ThrowUnknown("label", *ls_label, labels);
-      }
-      std::erase_if(runs, [&](const db::RunRecord& r) { return r.label != *ls_label; });
-    }
-    if (!ls_env->empty()) {
-      std::erase_if(runs, [&](const db::RunRecord& r) { return r.env != *ls_env; });
-    }
-    std::ranges::sort(runs, [](const db::RunRecord& a, const db::RunRecord& b) {
-      return std::tie(a.label, a.env, a.seed, a.run_id) <
-             std::tie(b.label, b.env, b.seed, b.run_id);
-    });
-    if (*ls_json) {
-      std::vector<std::string> items;
-      for (const db::RunRecord& r : runs) items.push_back(RunJson(r, store.Evals(r.run_id)).Text());
-      fmt::print("{}\n", core::JsonArray(items));
-      return 0;
-    }
-    // columns as wide as their widest cell
-    size_t label_w = 5, env_w = 3;
-    for (const db::RunRecord& r : runs) {
-      label_w = std::max(label_w, core::TerminalSafe(r.label).size());
-      env_w = std::max(env_w, core::TerminalSafe(r.env).size());
-    }
-    fmt::print("{:<16} {:<{}} {:<{}} {:<6} {:<11} {:>9} {:>11}  {}\n", "run", "label", label_w,
-               "env", env_w, "seed", "status", "steps", "last eval", "message");
-    for (const db::RunRecord& r : runs) {
-      const auto evals = store.Evals(r.run_id);
-      const std::string last =
-          evals.empty() ? "-" : fmt::format("{:.1f}", evals.back().mean_return);
-      fmt::print("{:<16} {:<{}} {:<{}} {:<6} {:<11} {:>9} {:>11}  {}\n", r.run_id,
-                 core::TerminalSafe(r.label), label_w, core::TerminalSafe(r.env), env_w, r.seed,
-                 db::StatusName(r.status), r.env_steps, last, core::TerminalSafe(r.message));
-    }
-    return 0;
-  });
-
-  CLI::App* show = group->add_subcommand("show", "one run: settings, provenance, evaluations");
-  auto run = std::make_shared<std::string>();
-  auto show_json = std::make_shared<bool>(false);
-  show->add_option("run", *run, "run id, or a unique prefix of one")->required();
-  show->add_flag("--json", *show_json,
-                 "print the run as one JSON object (settings and provenance as objects, the "
-                 "evaluations as an array)");
-  db_flag(show);
-  AddCommand(app, show, [=] {
-    db::Store store = OpenExisting(*db);
-    const auto r = store.GetRun(store.FindRunId(*run));
-    const std::vector<db::EvalRecord> evals = store.Evals(r->run_id);
-    if (*show_json) {
-      std::vector<std::string> items;
-      for (const auto& e : evals) {
-        items.push_back(core::JsonObject()
-                            .Int("iteration", e.iteration)
-                            .Int("env_steps", e.env_steps)
-                            .Num("mean_return", e.mean_return)
-                            .Num("std_return", e.std_return)
-                            .Int("episodes", e.episodes)
-                            .Num("wall_seconds", e.wall_seconds)
-                            .Text());
-      }
-      fmt::print("{}\n", RunJson(*r, evals)
-                             .Raw("settings", LinesJson(r->settings))
-                             .Raw("provenance", LinesJson(r->provenance))
-                             .Raw("evals", core::JsonArray(items))
-                             .Text());
-      return 0;
-    }
-    using core::TerminalSafe;
-    fmt::print("run {}\n  algo {} preset {} label {} env {} ({}) seed {}\n",
-               TerminalSafe(r->run_id), TerminalSafe(r->algo), TerminalSafe(r->preset),
-               TerminalSafe(r->label), TerminalSafe(r->env), TerminalSafe(r->suite), r->seed);
-    fmt::print("  status {} {}\n  env steps {} of {}, iterations {}\n", db::StatusName(r->status),
-               TerminalSafe(r->message), r->env_steps, r->budget_steps, r->iterations);
-    fmt::print("  wall {:.1f} s, cpu {:.1f} s, checkpoint {}\n", r->wall_seconds, r->cpu_seconds,
-               r->checkpoint_path.empty() ? "-" : TerminalSafe(r->checkpoint_path));
-    // settings and provenance are key=value lines: keep the line ends, escape the rest
-    auto lines = [](const std::string& text) {
-      std::string out;
-      size_t at = 0;
-      while (at < text.size()) {
-        const size_t end = std::min(text.find('\n', at), text.size());
-        out += TerminalSafe(std::string_view(text).substr(at, end - at)) + "\n";
-        at = end + 1;
-      }
-      return out;
-    };
-    fmt::print(
-        "settings:\n{}provenance:\n{}evaluations (env steps, mean, std, episodes, wall s):\n",
-        lines(r->settings), lines(r->provenance));
-    for (const auto& e : evals) {
-      fmt::print("  {:>9} {:>10.2f} {:>9.2f} {:>4} {:>9.1f}\n", e.env_steps, e.mean_return,
-                 e.std_return, e.episodes, e.wall_seconds);
-    }
-    return 0;
-  });
-
-  CLI::App* exp = group->add_subcommand(
-      "export", "write one CSV per table (--csv DIR), or every number as one tidy CSV (--long)");
-  auto dir = std::make_shared<std::string>();
-  auto long_file = std::make_shared<std::string>();
-  CLI::Option* csv = exp->add_option("--csv", *dir, "output folder: one CSV file per table");
-  exp->add_option("--long", *long_file,
-                  "one tidy CSV file (- for stdout): run_id, label, env, seed, env_steps, "
-                  "metric, value; the metrics eval_return, eval_return_std, every iteration "
-                  "statistic, episode_return and episode_length")
-      ->excludes(csv)
-      ->type_name("FILE");
-  db_flag(exp);
-  AddCommand(app, exp, [=] {
-    if (dir->empty() && long_file->empty()) {
-      throw core::UsageError("db export needs --csv DIR (one file per table) or --long FILE");
-    }
-    db::Store store = OpenExisting(*db);
-    if (!long_file->empty()) {
-      const std::string text = store.LongCsv();
-      if (*long_file == "-") {
-        std::fwrite(text.data(), 1, text.size(), stdout);
-        return 0;
-      }
-      core::WriteFileAtomic(*long_file, text);
-      fmt::print("wrote every number of {} as one long CSV to {}\n", *db, *long_file);
-      return 0;
-    }
-    store.ExportCsv(*dir);
-    fmt::print("wrote the tables of {} as CSV files to {}\n", *db, *dir);
-    return 0;
-  });
-
-  CLI::App* merge = group->add_subcommand("merge", "fold shard databases into one (idempotent)");
-  auto shards = std::make_shared<std::vector<std::string>>();
-  auto into = std::make_shared<std::string>();
-  merge->add_option("shards", *shards, "shard databases")->required();
-  merge->add_option("--into", *into, "target database")->required();
-  AddCommand(app, merge, [=] {
-    if (into->empty()) throw core::UsageError("--into must name a database file, got ''");
-    // a self-merge is refused before the target is opened (and locked)
-    for (const std::string& shard : *shards) {
-      std::error_code ec;
-      if (shard == *into || std::filesystem::equivalent(shard, *into, ec)) {
-        throw core::UsageError(fmt::format(
-            "cannot merge {} into itself: a shard must be another database than --into", shard));
-      }
-    }
-    db::Store::Open(*into).Merge(*shards);
-    fmt::print("merged {} shard(s) into {}\n", shards->size(), *into);
-    return 0;
-  });
+db::Store OpenExisting(const std::string& path) {
+  db::StoreOptions options;
+  options.read_only = true;
+  return db::Store::Open(path, options);
 }
 
-}  // namespace
+core::JsonObject RunJson(const db::RunRecord& r, const std::vector<db::EvalRecord>& evals) {
+  core::JsonObject o;
+  o.Str("run_id", r.run_id)
+      .Str("algo", r.algo)
+      .Str("preset", r.preset)
+      .Str("label", r.label)
+      .Str("env", r.env)
+      .Str("suite", r.suite)
+      .UInt("seed", r.seed)
+      .Str("status", db::StatusName(r.status))
+      .Str("message", r.message)
+      .Int("env_steps", r.env_steps)
+      .Int("budget_steps", r.budget_steps)
+      .Int("iterations", r.iterations);
+  if (evals.empty()) {
+    o.Null("last_eval").Null("last_eval_env_steps");
+  } else {
+    o.Num("last_eval", evals.back().mean_return).Int("last_eval_env_steps", evals.back().env_steps);
+  }
+  o.Num("wall_seconds", r.wall_seconds).Num("cpu_seconds", r.cpu_seconds);
+  if (r.checkpoint_path.empty()) {
+    o.Null("checkpoint");
+  } else {
+    o.Str("checkpoint", r.checkpoint_path);
+  }
+  return o;
+}
 
 void AddCommand(CLI::App& app, CLI::App* sub, std::function<int()> run) {
   Handlers()[sub] = std::move(run);
@@ -659,7 +420,7 @@ void RegisterCommands(CLI::App& app) {
   AddEval(app);
   AddVerify(app);
   AddSweepCommands(app);
-  AddDb(app);
+  AddDbCommands(app);
   AddReportCommands(app);
 }
 

@@ -8,6 +8,10 @@
 #include <functional>
 #include <string>
 #include <string_view>
+#include <vector>
+
+#include "core/json.h"
+#include "db/store.h"
 
 namespace qwr::app {
 
@@ -35,6 +39,15 @@ uint64_t ParseSeedFlag(std::string_view flag, const std::string& text);
 // A positive finite number of seconds.
 double ParseSecondsFlag(std::string_view flag, const std::string& text);
 
+// Read-only commands open the file read-only: they never create, migrate or switch a database
+// to WAL, and refuse a file without the qwr schema.
+db::Store OpenExisting(const std::string& path);
+
+// A run as a JSON object: what it is, where it stands, its last evaluation.
+core::JsonObject RunJson(const db::RunRecord& r, const std::vector<db::EvalRecord>& evals);
+
+// qwr db ls, show, export, merge (commands_db.cc)
+void AddDbCommands(CLI::App& app);
 // qwr sweep, qwr task (commands_sweep.cc)
 void AddSweepCommands(CLI::App& app);
 // qwr report (commands_report.cc)

@@ -4,6 +4,7 @@
 
 #include <ctime>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -196,6 +197,85 @@ struct SweepFlags {
   bool rerun_stale = false;          // --rerun-stale: archive and retrain stale cells
 };
 
+// The sweep's text is kept with its runs, and every cell the database already holds becomes a
+// member of the sweep under the cell's label, however it was started (a hand `qwr run` of the
+// same settings and seed is the same run) and whether or not it is done.
+void RecordMembership(const SweepFlags& f, const sweeps::Plan& plan) {
+  db::Store store = db::Store::Open(f.db);
+  db::Transaction tx(store);
+  db::SweepRecord record;
+  record.name = plan.name;
+  record.file_path = Absolute(f.file);
+  record.spec = core::ReadFile(f.file);
+  store.UpsertSweep(record);
+  for (const sweeps::Cell& c : plan.cells) {
+    if (store.GetRun(c.run_id)) store.AddSweepMember(c.run_id, plan.name, c.label);
+  }
+  tx.Commit();
+}
+
+// `qwr sweep --slurm DIR`: the job array is written, nothing is trained here
+int WriteSlurmArray(const SweepFlags& f, const sweeps::Plan& plan) {
+  sweeps::SlurmOptions options = f.slurm;
+  options.qwr_binary = SelfPath();
+  options.db = Absolute(f.db);
+  const std::string dir = Absolute(f.slurm_dir);
+  sweeps::WriteSlurm(plan, dir, options);
+  fmt::print(
+      "wrote the Slurm job array of sweep '{}' ({} cells) to {}\n"
+      "submit it with:  bash {}/submit.sh\n"
+      "(the merge job folds {}/shards/*.sqlite into {} once every task succeeded)\n",
+      plan.name, plan.cells.size(), dir, dir, dir, options.db);
+  return 0;
+}
+
+// Stale cells (their results computed under other results versions) are reported; they are
+// retrained only with --rerun-stale (their rows archived first, by the trainer), otherwise
+// skipped: retraining costs core-hours and is the user's decision.
+void ReportStale(const StoredCells& stored, const sweeps::Plan& plan, bool rerun_stale) {
+  std::vector<std::string> stale;
+  for (const sweeps::Cell& c : plan.cells) {
+    if (!stored.IsStale(c)) continue;
+    stale.push_back(fmt::format("  {} {} seed {} (run {}): {}", core::TerminalSafe(c.label), c.env,
+                                c.seed, c.run_id, StoredCells::Stale(*stored.Find(c))));
+  }
+  if (stale.empty()) return;
+  fmt::print(stderr, "{} stale cell{} (results of other results versions){}:\n{}\n", stale.size(),
+             stale.size() == 1 ? "" : "s",
+             rerun_stale ? ", archived and trained again"
+                         : ", skipped; pass --rerun-stale to archive and retrain them",
+             fmt::join(stale, "\n"));
+}
+
+// the cells not yet done, as child `qwr run` processes, --jobs at a time
+int RunLocally(const SweepFlags& f, const sweeps::Plan& plan, const StoredCells& stored, int jobs,
+               int retries, std::optional<double> deadline,
+               const std::function<harness::CostModel()>& cost_model) {
+  sweeps::RunCommandOptions command;
+  command.qwr_binary = SelfPath();
+  command.db = Absolute(f.db);
+  command.sweep = plan.name;
+  command.rerun_stale = f.rerun_stale;
+  if (!f.checkpoint_dir.empty()) command.checkpoint_dir = Absolute(f.checkpoint_dir);
+  command.stop_at = deadline;
+
+  sweeps::RunnerOptions options;
+  options.jobs = jobs;
+  options.retries = retries;
+  options.log_dir = f.log_dir.empty() ? command.db + ".logs/" + plan.name : f.log_dir;
+  options.command = [command](const sweeps::Cell& c) { return sweeps::QwrRunCommand(c, command); };
+  options.is_done = [&stored, &f](const sweeps::Cell& c) {
+    return stored.IsDone(c) || (!f.rerun_stale && stored.IsStale(c));
+  };
+  if (deadline) {
+    options.deadline = deadline;
+    options.predict = [&stored, cost = cost_model()](const sweeps::Cell& c) {
+      return SecondsLeft(cost, stored, c);
+    };
+  }
+  return sweeps::RunCells(plan.cells, options).ExitCode();
+}
+
 int RunSweep(const SweepFlags& f) {
   if (f.db.empty()) throw core::UsageError("--db must name a database file, got ''");
   const int jobs = static_cast<int>(ParseIntFlag("--jobs", f.jobs, /*lo=*/1, /*hi=*/1024));
@@ -208,7 +288,6 @@ int RunSweep(const SweepFlags& f) {
     throw core::UsageError(fmt::format("{}: the sweep has no cells{}", f.file,
                                        filters.empty() ? "" : " that pass every --only filter"));
   }
-
   std::vector<std::string> databases = {f.db};
   for (const std::string& d : f.done_in) {
     if (!fs::exists(d)) throw core::UsageError(fmt::format("--done-in {}: no such database", d));
@@ -218,8 +297,9 @@ int RunSweep(const SweepFlags& f) {
   if (!f.deadline.empty())
     deadline = core::WallClock() + core::ParseDuration("--deadline", f.deadline);
   // the cost model reads every stored iteration: only a dry run and a deadline need it
-  auto cost_model = [&] { return harness::CostModel::FromDatabases(databases, HostName()); };
-
+  const std::function<harness::CostModel()> cost_model = [&] {
+    return harness::CostModel::FromDatabases(databases, HostName());
+  };
   if (f.dry_run) {
     // nothing is written: the plan, what the databases hold of each cell, and what is left
     if (!filters.empty()) fmt::print("only: {}\n", sweeps::DescribeFilters(filters));
@@ -230,83 +310,11 @@ int RunSweep(const SweepFlags& f) {
     fmt::print("{}", CostSummary(plan, stored, cost_model(), now));
     return 0;
   }
-
-  // the sweep's text is kept with its runs, and every cell the database already holds becomes a
-  // member of the sweep under the cell's label, however it was started (a hand `qwr run` of the
-  // same settings and seed is the same run) and whether or not it is done
-  {
-    db::Store store = db::Store::Open(f.db);
-    db::Transaction tx(store);
-    db::SweepRecord record;
-    record.name = plan.name;
-    record.file_path = Absolute(f.file);
-    record.spec = core::ReadFile(f.file);
-    store.UpsertSweep(record);
-    for (const sweeps::Cell& c : plan.cells) {
-      if (store.GetRun(c.run_id)) store.AddSweepMember(c.run_id, plan.name, c.label);
-    }
-    tx.Commit();
-  }
-
-  if (!f.slurm_dir.empty()) {
-    sweeps::SlurmOptions options = f.slurm;
-    options.qwr_binary = SelfPath();
-    options.db = Absolute(f.db);
-    const std::string dir = Absolute(f.slurm_dir);
-    sweeps::WriteSlurm(plan, dir, options);
-    fmt::print(
-        "wrote the Slurm job array of sweep '{}' ({} cells) to {}\n"
-        "submit it with:  bash {}/submit.sh\n"
-        "(the merge job folds {}/shards/*.sqlite into {} once every task succeeded)\n",
-        plan.name, plan.cells.size(), dir, dir, dir, options.db);
-    return 0;
-  }
-
+  RecordMembership(f, plan);
+  if (!f.slurm_dir.empty()) return WriteSlurmArray(f, plan);
   const StoredCells stored = StoredCells::Read(databases, plan);
-  // stale cells (their results computed under other results versions) are reported; they are
-  // retrained only with --rerun-stale (their rows archived first, by the trainer), otherwise
-  // skipped: retraining costs core-hours and is the user's decision
-  {
-    std::vector<std::string> stale;
-    for (const sweeps::Cell& c : plan.cells) {
-      if (!stored.IsStale(c)) continue;
-      stale.push_back(fmt::format("  {} {} seed {} (run {}): {}", core::TerminalSafe(c.label),
-                                  c.env, c.seed, c.run_id, StoredCells::Stale(*stored.Find(c))));
-    }
-    if (!stale.empty()) {
-      fmt::print(stderr, "{} stale cell{} (results of other results versions){}:\n{}\n",
-                 stale.size(), stale.size() == 1 ? "" : "s",
-                 f.rerun_stale ? ", archived and trained again"
-                               : ", skipped; pass --rerun-stale to archive and retrain them",
-                 fmt::join(stale, "\n"));
-    }
-  }
-  sweeps::RunCommandOptions command;
-  command.qwr_binary = SelfPath();
-  command.db = Absolute(f.db);
-  command.sweep = plan.name;
-  command.rerun_stale = f.rerun_stale;
-  if (!f.checkpoint_dir.empty()) command.checkpoint_dir = Absolute(f.checkpoint_dir);
-
-  sweeps::RunnerOptions options;
-  options.jobs = jobs;
-  options.retries = retries;
-  options.log_dir = f.log_dir.empty() ? command.db + ".logs/" + plan.name : f.log_dir;
-  options.command = [command](const sweeps::Cell& c) { return sweeps::QwrRunCommand(c, command); };
-  options.is_done = [&stored, &f](const sweeps::Cell& c) {
-    return stored.IsDone(c) || (!f.rerun_stale && stored.IsStale(c));
-  };
-  if (deadline) {
-    command.stop_at = deadline;
-    options.command = [command](const sweeps::Cell& c) {
-      return sweeps::QwrRunCommand(c, command);
-    };
-    options.deadline = deadline;
-    options.predict = [&stored, cost = cost_model()](const sweeps::Cell& c) {
-      return SecondsLeft(cost, stored, c);
-    };
-  }
-  return sweeps::RunCells(plan.cells, options).ExitCode();
+  ReportStale(stored, plan, f.rerun_stale);
+  return RunLocally(f, plan, stored, jobs, retries, deadline, cost_model);
 }
 
 // qwr sweep FILE

@@ -5,20 +5,14 @@
 
 #include <cmath>
 
+#include "core/clock.h"
+
 namespace qwr::harness {
 
 Progress::Progress(std::FILE* out, int tty)
     : out_(out), tty_(tty >= 0 ? tty != 0 : ::isatty(::fileno(out)) != 0) {}
 
 Progress::~Progress() { Finish(); }
-
-std::string FormatDuration(double seconds) {
-  if (!std::isfinite(seconds) || seconds < 0) return "?";
-  const long s = std::lround(seconds);
-  if (s >= 3600) return fmt::format("{}h{:02}m", s / 3600, (s % 3600) / 60);
-  if (s >= 60) return fmt::format("{}m{:02}s", s / 60, s % 60);
-  return fmt::format("{}s", s);
-}
 
 void Progress::Start(double done) {
   start_done_ = done;
@@ -33,7 +27,7 @@ void Progress::Update(double done, double total, const std::string& unit,
   const double rate = elapsed > 0 ? (done - start_done_) / elapsed : 0;
   const double eta = rate > 0 ? (total - done) / rate : NAN;
   Line(fmt::format("{} | {:.0f}/{:.0f} {} | {:.1f} {}/s | ETA {}", status, done, total, unit, rate,
-                   unit, FormatDuration(eta)));
+                   unit, core::FormatDuration(eta)));
 }
 
 void Progress::Line(const std::string& line) {
@@ -55,7 +49,7 @@ std::string FormatIterationLine(const IterationLine& l) {
       "{} | iter {}/{} | {}/{} steps | {} elapsed, ETA {} | eval {} | train return {} | critic "
       "loss {} | {:.0f} steps/s",
       l.name, l.iteration, l.iterations, l.env_steps, l.budget_steps,
-      FormatDuration(l.elapsed_seconds), FormatDuration(l.eta_seconds),
+      core::FormatDuration(l.elapsed_seconds), core::FormatDuration(l.eta_seconds),
       number(l.eval_return, "{:.1f}"), number(l.train_return, "{:.1f}"),
       number(l.critic_loss, "{:.4g}"), l.steps_per_second);
 }

@@ -37,9 +37,6 @@ class Progress {
   std::chrono::steady_clock::time_point start_;
 };
 
-// "1h02m", "3m05s", "12s".
-std::string FormatDuration(double seconds);
-
 // One iteration of a training run, as its progress line tells it.
 struct IterationLine {
   std::string name;        // "qwr-quick Hopper seed 0"

@@ -74,7 +74,7 @@ std::string StartText(const ResolvedRun& r, const std::string& db_path,
       TerminalSafe(NonDefaultSettings(r)),
       TerminalSafe(std::filesystem::absolute(db_path).lexically_normal().string()),
       TerminalSafe(checkpoint),
-      FormatDuration(static_cast<double>(left) * cost.seconds_per_iteration), left,
+      core::FormatDuration(static_cast<double>(left) * cost.seconds_per_iteration), left,
       left == 1 ? "" : "s", cost.seconds_per_iteration, cost.source);
 }
 

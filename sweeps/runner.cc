@@ -26,57 +26,12 @@
 #include "core/interrupt.h"
 #include "core/params.h"
 #include "core/strings.h"
+#include "sweeps/child_process.h"
 
 namespace qwr::sweeps {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-constexpr int kExitUsageCode = 2;
-constexpr int kExitDivergedCode = 3;
-constexpr int kExitBusyCode = 73;
-constexpr int kExitInterruptedCode = 75;
-constexpr int kExecFailedCode = 127;
-
-std::string FormatDuration(double seconds) {
-  if (seconds < 0) seconds = 0;
-  const auto s = static_cast<long long>(seconds + 0.5);
-  if (s >= 3600) return fmt::format("{}h{:02}m", s / 3600, (s % 3600) / 60);
-  if (s >= 60) return fmt::format("{}m{:02}s", s / 60, s % 60);
-  return fmt::format("{}s", s);
-}
-
-std::string ShellQuote(const std::string& s) {
-  bool plain = !s.empty();
-  for (char c : s) {
-    if (!(std::isalnum(static_cast<unsigned char>(c)) || std::strchr("._-/=:,+@%", c))) {
-      plain = false;
-    }
-  }
-  if (plain) return s;
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
-
-std::string Now() {
-  char buf[64];
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  localtime_r(&t, &tm);
-  std::strftime(buf, sizeof(buf), "%Y-%m-%d %H:%M:%S", &tm);
-  return buf;
-}
-
-void WriteAll(int fd, const std::string& text) {
-  size_t off = 0;
-  while (off < text.size()) {
-    const ssize_t n = ::write(fd, text.data() + off, text.size() - off);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) return;
-    off += static_cast<size_t>(n);
-  }
-}
 
 // one running child
 struct Running {
@@ -196,11 +151,11 @@ class Runner {
     if (Predicted(i) <= left) return true;
     if (told_unfit_.insert(i).second) {
       const Cell& c = cells_[i];
-      Event(
-          fmt::format("cell {} ({}, {}, seed {}) is predicted to take {}, {} before the "
-                      "deadline: not started",
-                      c.index, core::TerminalSafe(c.label), c.env, c.seed,
-                      FormatDuration(Predicted(i)), FormatDuration(std::max(0.0, left))));
+      Event(fmt::format(
+          "cell {} ({}, {}, seed {}) is predicted to take {}, {} before the "
+          "deadline: not started",
+          c.index, core::TerminalSafe(c.label), c.env, c.seed, core::FormatDuration(Predicted(i)),
+          core::FormatDuration(std::max(0.0, left))));
     }
     return false;
   }
@@ -260,53 +215,19 @@ class Runner {
           cell.index, core::TerminalSafe(cell.label), cell.env, cell.seed, result.log_path));
       return;
     }
-    std::string command_line;
-    for (const std::string& a : argv)
-      command_line += (command_line.empty() ? "" : " ") + ShellQuote(a);
-    WriteAll(log, fmt::format("=== {} cell {} ({}, {}, seed {}, run {}) attempt {}\n$ {}\n", Now(),
-                              cell.index, cell.label, cell.env, cell.seed, cell.run_id,
-                              result.attempts, command_line));
-    const int devnull = ::open("/dev/null", O_RDONLY | O_CLOEXEC);
-
-    // everything the child needs is prepared before fork
-    std::vector<char*> cargv;
-    for (const std::string& a : argv) cargv.push_back(const_cast<char*>(a.c_str()));
-    cargv.push_back(nullptr);
-    const pid_t parent = ::getpid();
-    const pid_t pid = ::fork();
-    if (pid < 0) {
-      const int err = errno;
+    internal::WriteAll(
+        log, fmt::format("=== {} cell {} ({}, {}, seed {}, run {}) attempt {}\n$ {}\n",
+                         core::FormatLocalTime(std::time(nullptr), "%Y-%m-%d %H:%M:%S"), cell.index,
+                         cell.label, cell.env, cell.seed, cell.run_id, result.attempts,
+                         internal::CommandLine(argv)));
+    pid_t pid = 0;
+    try {
+      pid = internal::SpawnLogged(argv, log);
+    } catch (...) {
       ::close(log);
-      if (devnull >= 0) ::close(devnull);
-      throw core::RuntimeError(fmt::format("fork failed: {}", std::strerror(err)));
+      throw;
     }
-    if (pid == 0) {
-      // child: own process group, SIGTERM when the runner dies (re-check the parent afterwards
-      // to close the race with a runner that died before prctl)
-      ::setpgid(0, 0);
-      ::prctl(PR_SET_PDEATHSIG, SIGTERM);
-      if (::getppid() != parent) ::_exit(kExitInterruptedCode);
-      if (devnull >= 0) ::dup2(devnull, STDIN_FILENO);
-      ::dup2(log, STDOUT_FILENO);
-      ::dup2(log, STDERR_FILENO);
-      // default dispositions and an empty mask, whatever the runner inherited
-      for (int s : {SIGINT, SIGTERM, SIGHUP, SIGUSR1, SIGPIPE, SIGCHLD, SIGQUIT}) {
-        ::signal(s, SIG_DFL);
-      }
-      sigset_t none;
-      sigemptyset(&none);
-      ::sigprocmask(SIG_SETMASK, &none, nullptr);
-      ::execvp(cargv[0], cargv.data());
-      const char* why = std::strerror(errno);
-      const char* msg = "qwr sweep: cannot execute the cell's command: ";
-      [[maybe_unused]] ssize_t n = ::write(STDERR_FILENO, msg, std::strlen(msg));
-      n = ::write(STDERR_FILENO, why, std::strlen(why));
-      n = ::write(STDERR_FILENO, "\n", 1);
-      ::_exit(kExecFailedCode);
-    }
-    ::setpgid(pid, pid);  // both sides set it, so it holds before either continues
-    ::close(log);
-    if (devnull >= 0) ::close(devnull);
+    ::close(log);  // the child holds the log (and its lock) now
     running_.push_back({i, pid, Clock::now()});
   }
 
@@ -321,7 +242,7 @@ class Runner {
       }
       const Running r = running_[k];
       running_.erase(running_.begin() + static_cast<long>(k));
-      const int code = got < 0             ? kExecFailedCode
+      const int code = got < 0             ? internal::kExecFailedCode
                        : WIFEXITED(status) ? WEXITSTATUS(status)
                                            : 128 + WTERMSIG(status);
       Finish(r, code, got > 0 && WIFSIGNALED(status));
@@ -337,30 +258,30 @@ class Runner {
     std::string name = fmt::format("cell {} ({}, {}, seed {})", cell.index,
                                    core::TerminalSafe(cell.label), cell.env, cell.seed);
     if (options_.predict) {
-      name += fmt::format(" [predicted {}, actual {}]", FormatDuration(Predicted(r.cell)),
-                          FormatDuration(result.seconds));
+      name += fmt::format(" [predicted {}, actual {}]", core::FormatDuration(Predicted(r.cell)),
+                          core::FormatDuration(result.seconds));
     }
     if (code == 0) {
       result.status = CellStatus::kDone;
       ++report_.done;
       done_seconds_ += result.seconds;
-      Event(fmt::format("{} done in {}", name, FormatDuration(result.seconds)));
-    } else if (code == kExitBusyCode) {
+      Event(fmt::format("{} done in {}", name, core::FormatDuration(result.seconds)));
+    } else if (code == core::kExitBusy) {
       result.status = CellStatus::kElsewhere;
       ++report_.elsewhere;
       Event(fmt::format("{} is running elsewhere (another trainer holds it); left to it; log: {}",
                         name, result.log_path));
-    } else if (code == kExitDivergedCode) {
+    } else if (code == core::kExitDiverged) {
       result.status = CellStatus::kDiverged;
       ++report_.diverged;
       Event(
           fmt::format("{} diverged (deterministic: not retried); log: {}", name, result.log_path));
-    } else if (code == kExitInterruptedCode || (signaled && stopping_)) {
+    } else if (code == core::kExitInterrupted || (signaled && stopping_)) {
       result.status = CellStatus::kInterrupted;
       ++report_.interrupted;
       Event(fmt::format("{} interrupted after {} (resumes on the next run)", name,
-                        FormatDuration(result.seconds)));
-    } else if (code != kExitUsageCode && result.attempts <= options_.retries && !stopping_) {
+                        core::FormatDuration(result.seconds)));
+    } else if (code != core::kExitUsage && result.attempts <= options_.retries && !stopping_) {
       Event(fmt::format("{} failed with exit code {} (attempt {} of {}); retrying; log: {}", name,
                         code, result.attempts, options_.retries + 1, result.log_path));
       pending_.push_back(r.cell);
@@ -394,13 +315,13 @@ class Runner {
         remaining +=
             std::max(0.0, mean - std::chrono::duration<double>(Clock::now() - r.started).count());
       }
-      eta = FormatDuration(remaining / options_.jobs);
+      eta = core::FormatDuration(remaining / options_.jobs);
     }
     return fmt::format(
         "sweep: {}/{} done ({} skipped), {} running, {} failed, {} interrupted, "
         "elapsed {}, ETA {}",
         report_.done + report_.skipped, total, report_.skipped, running_.size(), report_.failed,
-        report_.interrupted, FormatDuration(elapsed), eta);
+        report_.interrupted, core::FormatDuration(elapsed), eta);
   }
 
   void StatusLine() {
@@ -427,8 +348,8 @@ class Runner {
     std::string text = fmt::format(
         "sweep finished in {}: {} done, {} skipped (already done), {} failed, {} diverged, {} "
         "interrupted, {} running elsewhere, {} not started\n",
-        FormatDuration(elapsed), report_.done, report_.skipped, report_.failed, report_.diverged,
-        report_.interrupted, report_.elsewhere, report_.not_started);
+        core::FormatDuration(elapsed), report_.done, report_.skipped, report_.failed,
+        report_.diverged, report_.interrupted, report_.elsewhere, report_.not_started);
     for (size_t i = 0; i < cells_.size(); ++i) {
       const CellResult& r = report_.cells[i];
       if (r.status != CellStatus::kFailed && r.status != CellStatus::kDiverged &&
@@ -443,7 +364,7 @@ class Runner {
     if (report_.elsewhere > 0) {
       text += "cells running elsewhere are left to the process that trains them\n";
     }
-    if (report_.ExitCode() == kExitInterruptedCode) {
+    if (report_.ExitCode() == core::kExitInterrupted) {
       text += "sweep interrupted: run the same command again to continue\n";
     }
     Print(text);
@@ -466,9 +387,9 @@ class Runner {
 }  // namespace
 
 int RunReport::ExitCode() const {
-  if (stopped_by_signal || interrupted > 0 || not_started > 0) return kExitInterruptedCode;
+  if (stopped_by_signal || interrupted > 0 || not_started > 0) return core::kExitInterrupted;
   if (failed > 0) return 1;
-  return elsewhere > 0 ? kExitInterruptedCode : 0;
+  return elsewhere > 0 ? core::kExitInterrupted : 0;
 }
 
 std::string_view CellStatusName(CellStatus status) {

@@ -172,11 +172,10 @@ std::string CostSummary(const sweeps::Plan& plan, const StoredCells& stored,
                        u.second, u.second == 1 ? "" : "s");
   }
   if (running_until > 0) {
-    const std::time_t t = static_cast<std::time_t>(running_until);
-    char when[32];
-    std::strftime(when, sizeof(when), "%Y-%m-%d %H:%M", std::localtime(&t));
-    out += fmt::format("the running cells are expected to finish by {} (in {:.1f} h)\n", when,
-                       (running_until - now) / 3600);
+    out += fmt::format(
+        "the running cells are expected to finish by {} (in {:.1f} h)\n",
+        core::FormatLocalTime(static_cast<std::time_t>(running_until), "%Y-%m-%d %H:%M"),
+        (running_until - now) / 3600);
   }
   return out;
 }

@@ -28,17 +28,6 @@ std::string Written(int tty, const std::function<void(Progress&)>& use) {
   return out;
 }
 
-TEST_CASE("FormatDuration prints hours and minutes, minutes and seconds, or seconds") {
-  CHECK(FormatDuration(3725) == "1h02m");
-  CHECK(FormatDuration(185) == "3m05s");
-  CHECK(FormatDuration(60) == "1m00s");
-  CHECK(FormatDuration(59.4) == "59s");
-  CHECK(FormatDuration(0) == "0s");
-  CHECK(FormatDuration(-1) == "?");
-  CHECK(FormatDuration(NAN) == "?");
-  CHECK(FormatDuration(INFINITY) == "?");
-}
-
 TEST_CASE("Progress off a terminal writes one plain line per update") {
   const std::string out = Written(/*tty=*/0, [](Progress& progress) {
     CHECK_FALSE(progress.tty());

@@ -81,7 +81,7 @@ struct ReportOptions {
 
 // The training-episode score of `run` at `step` (see kTrainingScoreWindow); nullopt when no
 // episode ended in the window. Episodes with a non-finite return are counted and make it NaN.
-std::optional<TrainingScore> TrainingScoreAt(const RunRecord& run, int64_t step,
+std::optional<TrainingScore> TrainingScoreAt(const ReportRun& run, int64_t step,
                                              int64_t window = kTrainingScoreWindow);
 
 // What was written.

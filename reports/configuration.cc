@@ -30,19 +30,19 @@ std::vector<std::string> Lines(const std::string& text) {
 
 }  // namespace
 
-std::string ConfigurationKey(const RunRecord& run) {
+std::string ConfigurationKey(const ReportRun& run) {
   return run.algo + '\n' + run.env + '\n' + run.settings;
 }
 
-std::string ConfigurationId(const RunRecord& run) {
+std::string ConfigurationId(const ReportRun& run) {
   return core::Hex64(core::Hash64(ConfigurationKey(run))).substr(0, 8);
 }
 
-std::vector<ConfigurationSplit> SplitConfigurations(std::vector<RunRecord>& runs) {
+std::vector<ConfigurationSplit> SplitConfigurations(std::vector<ReportRun>& runs) {
   using Group = std::tuple<std::string, std::string, std::string>;  // suite, env, label
-  std::map<Group, std::map<std::string, std::vector<RunRecord*>>> groups;
+  std::map<Group, std::map<std::string, std::vector<ReportRun*>>> groups;
   std::vector<Group> order;
-  for (RunRecord& r : runs) {
+  for (ReportRun& r : runs) {
     r.config = ConfigurationId(r);
     const Group g{r.suite, r.env, LabelOf(r)};
     if (!groups.count(g)) order.push_back(g);
@@ -56,16 +56,16 @@ std::vector<ConfigurationSplit> SplitConfigurations(std::vector<RunRecord>& runs
     std::tie(split.suite, split.env, split.label) = g;
     // the preferred configuration: the most runs created by a sweep, then the most runs
     // (ties: the configuration that appears first in the data)
-    std::vector<const std::vector<RunRecord*>*> by_appearance;
+    std::vector<const std::vector<ReportRun*>*> by_appearance;
     for (const auto& [key, members] : configs) by_appearance.push_back(&members);
     std::sort(by_appearance.begin(), by_appearance.end(),
               [](const auto* a, const auto* b) { return a->front() < b->front(); });
-    const std::vector<RunRecord*>* preferred = nullptr;
+    const std::vector<ReportRun*>* preferred = nullptr;
     size_t best_sweep = 0;
-    for (const std::vector<RunRecord*>* m : by_appearance) {
-      const std::vector<RunRecord*>& members = *m;
+    for (const std::vector<ReportRun*>* m : by_appearance) {
+      const std::vector<ReportRun*>& members = *m;
       size_t from_sweep = 0;
-      for (const RunRecord* r : members) from_sweep += r->sweep.empty() ? 0 : 1;
+      for (const ReportRun* r : members) from_sweep += r->sweep.empty() ? 0 : 1;
       if (preferred == nullptr || from_sweep > best_sweep ||
           (from_sweep == best_sweep && members.size() > preferred->size())) {
         preferred = &members;
@@ -74,7 +74,7 @@ std::vector<ConfigurationSplit> SplitConfigurations(std::vector<RunRecord>& runs
     }
     // a configuration's suffix: its lines (and algo) that the preferred one lacks; the
     // preferred one's: its lines whose setting another configuration sets differently
-    auto lines_of = [](const RunRecord& r) {
+    auto lines_of = [](const ReportRun& r) {
       std::vector<std::string> lines = Lines(r.settings);
       lines.insert(lines.begin(), "algo=" + r.algo);
       return lines;
@@ -105,7 +105,7 @@ std::vector<ConfigurationSplit> SplitConfigurations(std::vector<RunRecord>& runs
         suffix = "config " + members.front()->config;
       }
       const std::string label = fmt::format("{} {{{}}}", split.label, suffix);
-      for (RunRecord* r : members) {
+      for (ReportRun* r : members) {
         if (r->base_label.empty()) r->base_label = split.label;
         r->label = label;
       }

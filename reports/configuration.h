@@ -13,10 +13,10 @@ namespace qwr::reports {
 
 // The run id without the seed: algo, the resolved settings text and env (core::RunId's inputs
 // but the seed).
-std::string ConfigurationKey(const RunRecord& run);
+std::string ConfigurationKey(const ReportRun& run);
 
 // 8 hex digits of ConfigurationKey's hash.
-std::string ConfigurationId(const RunRecord& run);
+std::string ConfigurationId(const ReportRun& run);
 
 // One label that held several configurations on one env.
 struct ConfigurationSplit {
@@ -36,7 +36,7 @@ struct ConfigurationSplit {
 // e.g. "qwr {hidden=32}" (the preferred one names its own values of those settings; "{config
 // 1a2b3c4d}" when the lines are too long); base_label keeps the stored label;
 // every run's `config` is set to ConfigurationId. Returns one entry per split label.
-std::vector<ConfigurationSplit> SplitConfigurations(std::vector<RunRecord>& runs);
+std::vector<ConfigurationSplit> SplitConfigurations(std::vector<ReportRun>& runs);
 
 }  // namespace qwr::reports
 

@@ -19,10 +19,10 @@
 namespace qwr::reports {
 namespace {
 
-using Runs = std::vector<const RunRecord*>;
+using Runs = std::vector<const ReportRun*>;
 
 // mean_return of the last evaluation at or before the run's budget
-std::optional<double> FinalScore(const RunRecord& run) {
+std::optional<double> FinalScore(const ReportRun& run) {
   std::optional<double> score;
   for (const EvalPoint& e : run.evals) {
     if (e.env_steps <= run.budget) score = e.mean_return;
@@ -32,7 +32,7 @@ std::optional<double> FinalScore(const RunRecord& run) {
 
 Runs Select(const Runs& runs, const std::string& env, const std::string& label) {
   Runs out;
-  for (const RunRecord* r : runs) {
+  for (const ReportRun* r : runs) {
     if (r->env == env && LabelOf(*r) == label) out.push_back(r);
   }
   return out;
@@ -43,7 +43,7 @@ GroupResult Group(const Runs& runs, const std::string& env, const std::string& l
   GroupResult g;
   g.label = label;
   std::vector<double> scores;
-  for (const RunRecord* r : Select(runs, env, label)) {
+  for (const ReportRun* r : Select(runs, env, label)) {
     if (auto s = FinalScore(*r)) scores.push_back(*s);
   }
   g.n = static_cast<int>(scores.size());
@@ -63,7 +63,7 @@ GroupResult Group(const Runs& runs, const std::string& env, const std::string& l
 // the last recorded buffer_action_agreement of each run, averaged (NaN: none recorded)
 double FinalAgreement(const Runs& runs) {
   std::vector<double> last;
-  for (const RunRecord* r : runs) {
+  for (const ReportRun* r : runs) {
     std::optional<std::pair<int, double>> latest;
     for (const IterationStat& s : r->iteration_stats) {
       if (s.key == "buffer_action_agreement" && (!latest || s.iteration >= latest->first)) {
@@ -111,10 +111,10 @@ double ChainUniformReturn(const std::string& env) {
   return kNaN;
 }
 
-std::vector<ChainVerdict> ComputeDegenerateVerdicts(const std::vector<const RunRecord*>& runs,
+std::vector<ChainVerdict> ComputeDegenerateVerdicts(const std::vector<const ReportRun*>& runs,
                                                     const DegenerateOptions& o) {
   std::vector<std::string> premise, control;
-  for (const RunRecord* r : runs) {
+  for (const ReportRun* r : runs) {
     auto& list = IsControl(r->env, o) ? control : premise;
     if (std::find(list.begin(), list.end(), r->env) == list.end()) list.push_back(r->env);
   }
@@ -154,7 +154,7 @@ std::vector<ChainVerdict> ComputeDegenerateVerdicts(const std::vector<const RunR
   // the AWR runs' settings and budgets, to check that the control uses the same
   auto awr_setup = [&](const std::string& env) {
     std::set<std::pair<std::string, int64_t>> s;
-    for (const RunRecord* r : Select(runs, env, o.awr_label)) s.insert({r->settings, r->budget});
+    for (const ReportRun* r : Select(runs, env, o.awr_label)) s.insert({r->settings, r->budget});
     return s;
   };
 
@@ -227,7 +227,7 @@ std::optional<Series> ReturnSeries(const Runs& runs, const std::string& env,
   const Runs g = Select(runs, env, label);
   if (g.empty()) return std::nullopt;
   std::vector<std::vector<double>> curves;
-  for (const RunRecord* r : g) {
+  for (const ReportRun* r : g) {
     std::vector<double> x, y;
     for (const EvalPoint& e : r->evals) {
       x.push_back(static_cast<double>(e.env_steps));
@@ -244,7 +244,7 @@ std::optional<Series> AgreementSeries(const Runs& runs, const std::string& env,
                                       const std::string& label, const DegenerateOptions& o) {
   const Runs g = Select(runs, env, label);
   std::set<int> iterations;
-  for (const RunRecord* r : g) {
+  for (const ReportRun* r : g) {
     for (const IterationStat& s : r->iteration_stats) {
       if (s.key == "buffer_action_agreement") iterations.insert(s.iteration);
     }
@@ -252,7 +252,7 @@ std::optional<Series> AgreementSeries(const Runs& runs, const std::string& env,
   if (iterations.empty()) return std::nullopt;
   const std::vector<int> iters(iterations.begin(), iterations.end());
   std::vector<std::vector<double>> per_run;
-  for (const RunRecord* r : g) {
+  for (const ReportRun* r : g) {
     std::vector<double> v(iters.size(), kNaN);
     for (const IterationStat& s : r->iteration_stats) {
       if (s.key != "buffer_action_agreement") continue;
@@ -295,14 +295,14 @@ std::string SideBySide(const std::string& left, const std::string& right) {
 }  // namespace
 
 DegenerateRendering RenderDegenerate(const std::vector<ChainVerdict>& verdicts,
-                                     const std::vector<const RunRecord*>& runs,
+                                     const std::vector<const ReportRun*>& runs,
                                      const DegenerateOptions& o) {
   DegenerateRendering out;
   // the report's colours; alone, the chains' labels in order of appearance
   LabelPalette palette = o.palette;
   if (palette.labels().empty()) {
     std::vector<std::string> labels;
-    for (const RunRecord* r : runs) {
+    for (const ReportRun* r : runs) {
       if (std::find(labels.begin(), labels.end(), LabelOf(*r)) == labels.end()) {
         labels.push_back(LabelOf(*r));
       }
@@ -346,7 +346,7 @@ DegenerateRendering RenderDegenerate(const std::vector<ChainVerdict>& verdicts,
     // return over env steps, each label in the report's colour
     double x_max = 0;
     std::vector<std::string> labels;  // of the chain, in the palette's order
-    for (const RunRecord* r : runs) {
+    for (const ReportRun* r : runs) {
       if (r->env != v.env) continue;
       for (const EvalPoint& e : r->evals) x_max = std::max(x_max, double(e.env_steps));
       if (std::find(labels.begin(), labels.end(), LabelOf(*r)) == labels.end()) {

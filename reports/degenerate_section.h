@@ -72,7 +72,7 @@ struct ChainVerdict {
 
 // The verdict per chain env (premise envs first, in order of appearance, then the controls).
 // `chain_runs` are the done runs of the chain envs.
-std::vector<ChainVerdict> ComputeDegenerateVerdicts(const std::vector<const RunRecord*>& chain_runs,
+std::vector<ChainVerdict> ComputeDegenerateVerdicts(const std::vector<const ReportRun*>& chain_runs,
                                                     const DegenerateOptions& options);
 
 // The pieces the report places: text, a table, CSVs and figures.
@@ -94,7 +94,7 @@ struct DegenerateRendering {
 };
 
 DegenerateRendering RenderDegenerate(const std::vector<ChainVerdict>& verdicts,
-                                     const std::vector<const RunRecord*>& chain_runs,
+                                     const std::vector<const ReportRun*>& chain_runs,
                                      const DegenerateOptions& options);
 
 }  // namespace qwr::reports

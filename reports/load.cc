@@ -39,10 +39,10 @@ std::string StaleTag(const std::vector<std::pair<std::string, std::string>>& pro
 }
 
 // `evals`, `stats` and `episodes` are the run's rows (live or archived)
-RunRecord Convert(const db::RunRecord& in, const std::vector<db::EvalRecord>& evals,
+ReportRun Convert(const db::RunRecord& in, const std::vector<db::EvalRecord>& evals,
                   const std::vector<db::StatRecord>& stats,
                   const std::vector<db::EpisodeRecord>& episodes) {
-  RunRecord out;
+  ReportRun out;
   out.run_id = in.run_id;
   out.algo = in.algo;
   out.label = in.label;
@@ -85,7 +85,7 @@ RunRecord Convert(const db::RunRecord& in, const std::vector<db::EvalRecord>& ev
   return out;
 }
 
-RunRecord Convert(db::Store& store, const db::RunRecord& in) {
+ReportRun Convert(db::Store& store, const db::RunRecord& in) {
   return Convert(in, store.Evals(in.run_id), store.IterationStats(in.run_id),
                  store.Episodes(in.run_id));
 }
@@ -157,7 +157,7 @@ ReportData LoadReportData(db::Store& store, const std::optional<std::string>& sw
       if (member == label_in_sweep.end()) continue;
       run.label = member->second;
     }
-    RunRecord out = Convert(run, store.ArchivedEvals(run.run_id, a.archive),
+    ReportRun out = Convert(run, store.ArchivedEvals(run.run_id, a.archive),
                             store.ArchivedIterationStats(run.run_id, a.archive),
                             store.ArchivedEpisodes(run.run_id, a.archive));
     // the stale tag already names the versions; an archive of current versions says so too
@@ -168,7 +168,7 @@ ReportData LoadReportData(db::Store& store, const std::optional<std::string>& sw
   // runs computed with different matrix-product kernels or precision do not pool: when the
   // loaded runs used more than one, every run's label names its own (runs stored before the
   // backend was recorded computed with Eigen)
-  auto compute_of = [](const RunRecord& run) {
+  auto compute_of = [](const ReportRun& run) {
     std::string backend = "eigen (unrecorded)";
     for (const auto& [k, v] : run.provenance) {
       if (k == "gemm_backend") backend = v;
@@ -177,14 +177,14 @@ ReportData LoadReportData(db::Store& store, const std::optional<std::string>& sw
     return backend + (bf16 ? ", bf16" : "");
   };
   std::set<std::string> computes;
-  for (const RunRecord& run : data.runs) computes.insert(compute_of(run));
+  for (const ReportRun& run : data.runs) computes.insert(compute_of(run));
   if (computes.size() > 1) {
-    for (RunRecord& run : data.runs) {
+    for (ReportRun& run : data.runs) {
       run.label = fmt::format("{} [{}]", LabelOf(run), compute_of(run));
     }
   }
   // the builder lists envs and labels in first-appearance order: make it readable and stable
-  std::stable_sort(data.runs.begin(), data.runs.end(), [](const RunRecord& a, const RunRecord& b) {
+  std::stable_sort(data.runs.begin(), data.runs.end(), [](const ReportRun& a, const ReportRun& b) {
     return std::tie(a.suite, a.env, LabelOf(a), a.seed, a.run_id) <
            std::tie(b.suite, b.env, LabelOf(b), b.seed, b.run_id);
   });

@@ -17,11 +17,11 @@
 namespace qwr::reports {
 namespace {
 
-using Runs = std::vector<const RunRecord*>;
+using Runs = std::vector<const ReportRun*>;
 
 // the evaluation score at `step`: the last evaluation at or before it, for runs that trained
 // at least that long
-std::optional<double> EvalScoreAt(const RunRecord& run, int64_t step) {
+std::optional<double> EvalScoreAt(const ReportRun& run, int64_t step) {
   if (run.budget < step) return std::nullopt;
   std::optional<double> score;
   for (const EvalPoint& e : run.evals) {
@@ -30,7 +30,7 @@ std::optional<double> EvalScoreAt(const RunRecord& run, int64_t step) {
   return score;
 }
 
-std::optional<double> TrainScoreAt(const RunRecord& run, int64_t step) {
+std::optional<double> TrainScoreAt(const ReportRun& run, int64_t step) {
   double sum = 0.0;
   int64_t n = 0;
   for (const TrainingEpisode& e : run.episodes) {
@@ -72,7 +72,7 @@ double AliveBonus(const std::string& env) {
   return 0.0;  // HalfCheetah pays none
 }
 
-double EvalLengthAt(const RunRecord& run, int64_t step) {
+double EvalLengthAt(const ReportRun& run, int64_t step) {
   double len = kNaN;
   for (const IterationStat& s : run.iteration_stats) {
     if (s.key == "eval/mean_length" && s.env_steps <= step) len = s.value;
@@ -83,7 +83,7 @@ double EvalLengthAt(const RunRecord& run, int64_t step) {
 bool AliveBonusOnly(const Runs& runs, int64_t step) {
   if (runs.empty()) return false;
   std::vector<double> returns;
-  for (const RunRecord* r : runs) {
+  for (const ReportRun* r : runs) {
     const double bonus = AliveBonus(r->env);
     const double len = EvalLengthAt(*r, step);
     const auto score = EvalScoreAt(*r, step);
@@ -127,7 +127,7 @@ PaperTable ComputePaperTable(const Runs& runs, const std::vector<ReferenceRow>& 
       const int64_t step = c.paper ? c.paper->env_steps : 100000;
       Runs done;
       std::vector<double> scores, train, lens;
-      for (const RunRecord* r : runs) {
+      for (const ReportRun* r : runs) {
         if (core::Lowercase(r->suite) != "mujoco" || r->env != env || LabelOf(*r) != c.label)
           continue;
         ++c.runs_total;
@@ -199,7 +199,7 @@ PaperTable ComputePaperTable(const Runs& runs, const std::vector<ReferenceRow>& 
       std::vector<double> s;
       for (const PaperCell& c : table.cells) {
         if (c.env != env || c.label != label) continue;
-        for (const RunRecord* r : runs) {
+        for (const ReportRun* r : runs) {
           if (core::Lowercase(r->suite) != "mujoco" || r->env != env || LabelOf(*r) != label ||
               r->status != "done") {
             continue;
@@ -417,7 +417,7 @@ MinatarRendering RenderMinatar(const Runs& runs, const std::vector<ReferenceRow>
   out.csv =
       CsvLine({"env", "label", "n", "mean", "std", "atari_env", "atari_value", "atari_source"});
   std::vector<std::string> envs, labels;
-  for (const RunRecord* r : runs) {
+  for (const ReportRun* r : runs) {
     if (core::Lowercase(r->suite) != "minatar" || r->status != "done") continue;
     if (std::find(envs.begin(), envs.end(), r->env) == envs.end()) envs.push_back(r->env);
     if (std::find(labels.begin(), labels.end(), LabelOf(*r)) == labels.end()) {
@@ -427,7 +427,7 @@ MinatarRendering RenderMinatar(const Runs& runs, const std::vector<ReferenceRow>
   for (const std::string& env : envs) {
     for (const std::string& label : labels) {
       std::vector<double> s;
-      for (const RunRecord* r : runs) {
+      for (const ReportRun* r : runs) {
         if (core::Lowercase(r->suite) != "minatar" || r->status != "done" || r->env != env ||
             LabelOf(*r) != label) {
           continue;

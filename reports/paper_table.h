@@ -29,11 +29,11 @@ inline constexpr double kStandStillFraction = 0.1;
 
 // the mean evaluation episode length of a run at `step` (the statistic eval/mean_length of its
 // last iteration at or before step); NaN when the run does not store it
-double EvalLengthAt(const RunRecord& run, int64_t step);
+double EvalLengthAt(const ReportRun& run, int64_t step);
 
 // whether the runs' final evaluations look like standing still for the alive bonus (see above);
 // false when a length is not stored or the env pays no alive bonus
-bool AliveBonusOnly(const std::vector<const RunRecord*>& runs, int64_t step);
+bool AliveBonusOnly(const std::vector<const ReportRun*>& runs, int64_t step);
 
 struct PaperTableOptions {
   // our labels of the table, in the paper's column order, each with the paper's column
@@ -85,7 +85,7 @@ struct PaperTable {
 };
 
 // `runs`: every run (any status) of the report; `splits`: SplitConfigurations' result
-PaperTable ComputePaperTable(const std::vector<const RunRecord*>& runs,
+PaperTable ComputePaperTable(const std::vector<const ReportRun*>& runs,
                              const std::vector<ReferenceRow>& reference,
                              const std::vector<ConfigurationSplit>& splits,
                              const PaperTableOptions& options);
@@ -112,7 +112,7 @@ struct MinatarRendering {
   std::vector<std::vector<std::string>> rows;
   std::string csv;  // minatar_vs_atari.csv
 };
-MinatarRendering RenderMinatar(const std::vector<const RunRecord*>& runs,
+MinatarRendering RenderMinatar(const std::vector<const ReportRun*>& runs,
                                const std::vector<ReferenceRow>& reference,
                                const PaperTableOptions& options);
 

@@ -33,7 +33,7 @@ struct IterationStat {
 };
 
 // One run: a (label, env, seed) cell with its outcome.
-struct RunRecord {
+struct ReportRun {
   std::string run_id;
   std::string algo;    // registry name, e.g. "qwr", "awr", "random"
   std::string label;   // the name shown in the report, e.g. "QWR-LSE" (empty: algo is used)
@@ -75,11 +75,11 @@ struct TrainingScore {
 // Everything a report needs.
 struct ReportData {
   std::string sweep;  // sweep name (empty: all runs of the database)
-  std::vector<RunRecord> runs;
+  std::vector<ReportRun> runs;
 };
 
 // The label of a run: `label`, or `algo` when the label is empty.
-inline const std::string& LabelOf(const RunRecord& run) {
+inline const std::string& LabelOf(const ReportRun& run) {
   return run.label.empty() ? run.algo : run.label;
 }
 

@@ -65,8 +65,8 @@ TEST_CASE("The demo sweep's chain cells show the state-determines-action case") 
 
   db::Store store = db::Store::Open(db);
   const reports::ReportData data = reports::LoadReportData(store, plan.name);
-  std::vector<const reports::RunRecord*> chain;
-  for (const reports::RunRecord& r : data.runs) {
+  std::vector<const reports::ReportRun*> chain;
+  for (const reports::ReportRun& r : data.runs) {
     if (r.status == "done" && r.env.rfind("Chain", 0) == 0) chain.push_back(&r);
   }
   const auto verdicts = reports::ComputeDegenerateVerdicts(chain, reports::DegenerateOptions{});

@@ -29,9 +29,9 @@ using test_util::ReadCsv;
 using test_util::TempDir;
 
 // MakeRun with the provenance and settings the report shows, CPU time below the wall time
-RunRecord Run(const std::string& env, const std::string& suite, const std::string& algo,
+ReportRun Run(const std::string& env, const std::string& suite, const std::string& algo,
               const std::string& label, uint64_t seed, double half, double final) {
-  RunRecord r = test_util::MakeRun(env, suite, algo, label, seed, half, final, 100.0 + seed);
+  ReportRun r = test_util::MakeRun(env, suite, algo, label, seed, half, final, 100.0 + seed);
   r.settings += "lr = 0.0003\n";
   r.provenance = {
       {"code_version", "abc123"}, {"mujoco_version", "2.2.2"}, {"cpu_model", "TestCPU"}};
@@ -56,7 +56,7 @@ ReportData GoldenData() {
       d.runs.push_back(Run(key.first, "mujoco", algo, label, s, scores[s] / 2, scores[s]));
     }
   }
-  RunRecord failed = Run("Hopper", "mujoco", "qwr", "QWR-LSE", 7, 1.0, 2.0);
+  ReportRun failed = Run("Hopper", "mujoco", "qwr", "QWR-LSE", 7, 1.0, 2.0);
   failed.status = "failed";
   failed.message = "<b>diverged</b> at step 5, \"nan\"";
   failed.evals.resize(2);
@@ -66,7 +66,7 @@ ReportData GoldenData() {
   const std::vector<std::vector<double>> agreement = {{0.5, 0.9, 1.0}, {0.6, 0.95, 1.0}};
   const std::vector<std::vector<double>> logprob = {{-2.0, -1.0, -0.2}, {-1.8, -0.9, -0.1}};
   for (uint64_t s = 0; s < 2; ++s) {
-    RunRecord awr = Run("ChainCont", "toy", "awr", "AWR", s, 8.0, 10.0 + s);
+    ReportRun awr = Run("ChainCont", "toy", "awr", "AWR", s, 8.0, 10.0 + s);
     for (int i = 0; i < 3; ++i) {
       awr.iteration_stats.push_back(
           {i + 1, 1000 * (i + 1), "buffer_action_agreement", agreement[s][i]});
@@ -303,7 +303,7 @@ ReportData ChainsData(double grid_awr) {
   for (const std::string env : {"ChainContinuous", "ChainGrid"}) {
     for (uint64_t s = 0; s < 3; ++s) {
       const double sd = static_cast<double>(s);
-      RunRecord awr =
+      ReportRun awr =
           Run(env, "toy", "awr", "AWR", s, 0.1, env == "ChainGrid" ? grid_awr : 0.1 + 0.01 * sd);
       for (int i = 1; i <= 20; ++i) {
         awr.iteration_stats.push_back(
@@ -358,7 +358,7 @@ TEST_CASE("The Theorem 1 section treats ChainGrid as the control and contrasts t
 
 TEST_CASE("An AWR that beats the behaviour policy is reported as contradicting Theorem 1") {
   ReportData d = GoldenData();
-  for (RunRecord& r : d.runs) {
+  for (ReportRun& r : d.runs) {
     if (r.env == "ChainCont" && r.algo == "awr") r.evals.back().mean_return += 50.0;
   }
   const fs::path dir = TempDir("degenerate_bad");
@@ -371,7 +371,7 @@ TEST_CASE("An AWR that beats the behaviour policy is reported as contradicting T
 
 TEST_CASE("Names from the data are escaped in the HTML and failed runs are listed") {
   ReportData d = GoldenData();
-  for (RunRecord& r : d.runs) {
+  for (ReportRun& r : d.runs) {
     if (r.label == "QWR-MAX") r.label = "<script>alert(1)</script>";
   }
   const fs::path dir = TempDir("escape");
@@ -402,7 +402,7 @@ TEST_CASE("An empty ReportData writes a page that says there is nothing to repor
 
 TEST_CASE("A sweep with failed runs only lists them and says there are no results") {
   ReportData d;
-  RunRecord r = Run("Hopper", "mujoco", "qwr", "QWR-LSE", 0, 1.0, 2.0);
+  ReportRun r = Run("Hopper", "mujoco", "qwr", "QWR-LSE", 0, 1.0, 2.0);
   r.status = "failed";
   r.message = "out of memory";
   d.runs = {r, r};
@@ -430,7 +430,7 @@ TEST_CASE("The HTML report renders in headless Chromium with every plot and no c
   const std::string long_label = "QWR-MAX with a long label name";
   REQUIRE(long_label.size() == 30);
   ReportData data = GoldenData();
-  for (RunRecord& r : data.runs) {
+  for (ReportRun& r : data.runs) {
     if (r.label == "QWR-MAX") r.label = long_label;
   }
   BuildReport(data, FastOptions(), (dir / "report").string());

@@ -18,10 +18,10 @@
 namespace qwr::reports {
 namespace {
 
-RunRecord ChainRun(const std::string& env, const std::string& label, const std::string& algo,
+ReportRun ChainRun(const std::string& env, const std::string& label, const std::string& algo,
                    uint64_t seed, double final, double agreement = -1,
                    const std::string& settings = "memorizing") {
-  RunRecord r;
+  ReportRun r;
   r.run_id = env + "/" + label + "/" + std::to_string(seed);
   r.algo = algo;
   r.label = label;
@@ -41,12 +41,12 @@ RunRecord ChainRun(const std::string& env, const std::string& label, const std::
 
 // the memorizing AWR, QWR and the behaviour policy on both chains, 3 seeds each
 struct Chains {
-  std::vector<RunRecord> runs;
+  std::vector<ReportRun> runs;
   double premise_awr = 0.0, control_awr = 1.0, agreement = 1.0;
   int seeds = 3;
   std::string control_settings = "memorizing";
 
-  std::vector<const RunRecord*> Make() {
+  std::vector<const ReportRun*> Make() {
     runs.clear();
     for (int s = 0; s < seeds; ++s) {
       const uint64_t seed = static_cast<uint64_t>(s);
@@ -59,8 +59,8 @@ struct Chains {
       runs.push_back(ChainRun("ChainGrid", "QWR-LSE", "qwr", seed, 1.0));
       runs.push_back(ChainRun("ChainGrid", "Behaviour", "random", seed, 0.3));
     }
-    std::vector<const RunRecord*> out;
-    for (const RunRecord& r : runs) out.push_back(&r);
+    std::vector<const ReportRun*> out;
+    for (const ReportRun& r : runs) out.push_back(&r);
     return out;
   }
 };
@@ -131,8 +131,8 @@ TEST_CASE("The verdict is insufficient with too few seeds or other AWR settings 
   }
   SECTION("no QWR runs") {
     Chains c;
-    std::vector<const RunRecord*> runs;
-    for (const RunRecord* r : c.Make()) {
+    std::vector<const ReportRun*> runs;
+    for (const ReportRun* r : c.Make()) {
       if (r->algo != "qwr") runs.push_back(r);
     }
     CHECK(ComputeDegenerateVerdicts(runs, FastDegenerate())[0].verdict == Verdict::kInsufficient);
@@ -154,7 +154,7 @@ TEST_CASE("The rendering writes one CSV row per chain and states the verdict in 
 
   // the report folder holds the same verdict
   ReportData data;
-  for (const RunRecord& run : c.runs) data.runs.push_back(run);
+  for (const ReportRun& run : c.runs) data.runs.push_back(run);
   ReportOptions o;
   o.comparison_reps = 500;
   o.aggregate_reps = 500;

@@ -30,9 +30,9 @@ using test_util::ReadCsv;
 using test_util::ReadCsvRows;
 using test_util::TempDir;
 
-RunRecord MixedRun(const std::string& env, const std::string& suite, const std::string& algo,
+ReportRun MixedRun(const std::string& env, const std::string& suite, const std::string& algo,
                    const std::string& label, uint64_t seed, double final, double wall = 100.0) {
-  RunRecord r = test_util::MakeRun(env, suite, algo, label, seed, final / 2, final, wall);
+  ReportRun r = test_util::MakeRun(env, suite, algo, label, seed, final / 2, final, wall);
   r.results_version = "3";
   return r;
 }
@@ -58,8 +58,8 @@ ReportData MixedData() {
   for (const std::string env : {"ChainContinuous", "ChainGrid"}) {
     for (uint64_t s = 0; s < 3; ++s) {
       const double sd = static_cast<double>(s);
-      RunRecord awr = MixedRun(env, "toy", "awr", "AWR-memorizing", s, 0.1 + 0.01 * sd, 20.0);
-      RunRecord smooth = MixedRun(env, "toy", "awr", "AWR-smooth", s, 0.8 + 0.01 * sd, 20.0);
+      ReportRun awr = MixedRun(env, "toy", "awr", "AWR-memorizing", s, 0.1 + 0.01 * sd, 20.0);
+      ReportRun smooth = MixedRun(env, "toy", "awr", "AWR-smooth", s, 0.8 + 0.01 * sd, 20.0);
       for (int i = 1; i <= 10; ++i) {
         awr.iteration_stats.push_back({i, 1000 * i, "buffer_action_agreement", 0.97});
         smooth.iteration_stats.push_back({i, 1000 * i, "buffer_action_agreement", 0.5});
@@ -253,7 +253,7 @@ TEST_CASE("No figure is drawn twice: a chain has one figure, curves are not repe
 
 TEST_CASE("Wall-clock plots only when some run of the env lasted more than a minute") {
   ReportData d = MixedData();
-  for (RunRecord& r : d.runs) {
+  for (ReportRun& r : d.runs) {
     if (r.env == "Walker2d") r.wall_seconds = 59.0;
   }
   const fs::path dir = TempDir("figures_wall");
@@ -265,7 +265,7 @@ TEST_CASE("Wall-clock plots only when some run of the env lasted more than a min
 
 TEST_CASE("Every CSV of the report has an ASCII snake_case header and one value per column") {
   ReportData d = MixedData();
-  RunRecord failed = MixedRun("Hopper", "mujoco", "qwr", "QWR-LSE", 9, 1.0);
+  ReportRun failed = MixedRun("Hopper", "mujoco", "qwr", "QWR-LSE", 9, 1.0);
   failed.status = "failed";
   failed.message = "out of memory, \"quoted\"";
   d.runs.push_back(failed);
@@ -314,7 +314,7 @@ TEST_CASE("Every CSV of the report has an ASCII snake_case header and one value 
 
 TEST_CASE("Over one task the aggregates are one statistic, the mean with its t-interval") {
   ReportData d;
-  for (const RunRecord& r : MixedData().runs) {
+  for (const ReportRun& r : MixedData().runs) {
     if (r.env == "Hopper") d.runs.push_back(r);
   }
   const fs::path dir = TempDir("figures_one_task");

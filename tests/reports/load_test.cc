@@ -136,9 +136,9 @@ TEST_CASE("The loader maps every stored field of a run") {
   CHECK(data.runs.front().run_id == "Maze-A&W<R>-0");
   CHECK(data.runs[3].run_id == "Maze-QWR-LSE-0");
   CHECK(data.runs.back().run_id == "Ring-Random-2");
-  const RunRecord* failed = nullptr;
-  const RunRecord* maze = nullptr;
-  for (const RunRecord& r : data.runs) {
+  const ReportRun* failed = nullptr;
+  const ReportRun* maze = nullptr;
+  for (const ReportRun& r : data.runs) {
     if (r.run_id == "Ring-QWR-LSE-3") failed = &r;
     if (r.run_id == "Maze-QWR-LSE-1") maze = &r;
   }
@@ -374,7 +374,7 @@ TEST_CASE("Runs of another results version form groups of their own, labelled by
   const ReportData data = LoadReportData(store, std::nullopt);
   REQUIRE(data.runs.size() == 2);
   std::map<std::string, std::string> labels;
-  for (const RunRecord& r : data.runs) labels[r.run_id] = r.label;
+  for (const ReportRun& r : data.runs) labels[r.run_id] = r.label;
   CHECK(labels["Ring-QWR-LSE-0"] == "QWR-LSE");
   CHECK(labels["Ring-QWR-LSE-1"] == "QWR-LSE [results v1]");
 }
@@ -390,7 +390,7 @@ TEST_CASE("Runs of different GEMM backends or precisions are labelled apart, one
       store.SetProvenance("Ring-QWR-LSE-" + std::to_string(seed),
                           version + "gemm_backend=libxsmm 1.17 cpx threads=1\n");
     }
-    for (const RunRecord& r : LoadReportData(store, std::nullopt).runs) CHECK(r.label == "QWR-LSE");
+    for (const ReportRun& r : LoadReportData(store, std::nullopt).runs) CHECK(r.label == "QWR-LSE");
   }
   db::Store store = db::Store::Open((dir / "mixed.sqlite").string());
   for (uint64_t seed : {0, 1, 2}) {
@@ -406,7 +406,7 @@ TEST_CASE("Runs of different GEMM backends or precisions are labelled apart, one
   store.UpsertRun(bf16);
   store.SetProvenance(bf16.run_id, version + "gemm_backend=libxsmm 1.17 cpx threads=1\n");
   std::map<std::string, std::string> labels;
-  for (const RunRecord& r : LoadReportData(store, std::nullopt).runs) labels[r.run_id] = r.label;
+  for (const ReportRun& r : LoadReportData(store, std::nullopt).runs) labels[r.run_id] = r.label;
   CHECK(labels["Ring-QWR-LSE-0"] == "QWR-LSE [libxsmm 1.17 cpx threads=1]");
   CHECK(labels["Ring-QWR-LSE-1"] == "QWR-LSE [eigen (unrecorded)]");
   CHECK(labels["Ring-QWR-LSE-2"] == "QWR-LSE [libxsmm 1.17 cpx threads=1]");

@@ -22,9 +22,9 @@ using test_util::ReadAll;
 using test_util::ReadCsv;
 using test_util::TempDir;
 
-RunRecord Mujoco(const std::string& env, const std::string& algo, const std::string& label,
+ReportRun Mujoco(const std::string& env, const std::string& algo, const std::string& label,
                  uint64_t seed, double final, const std::string& settings = "hidden=256\n") {
-  RunRecord r;
+  ReportRun r;
   r.run_id = env + "-" + label + "-" + settings + std::to_string(seed);
   r.algo = algo;
   r.label = label;
@@ -60,12 +60,12 @@ TEST_CASE("Three configurations under one label are three rows, never three seed
                                              "clip_actions=false\nhidden=32\nlr=0.0003\n"};
   const std::vector<double> finals = {80.0, 250.0, 160.0};
   for (size_t i = 0; i < 3; ++i) {
-    RunRecord r = Mujoco("Hopper", "qwr", "", 0, finals[i], settings[i]);
+    ReportRun r = Mujoco("Hopper", "qwr", "", 0, finals[i], settings[i]);
     r.preset = "quick";
     d.runs.push_back(r);
   }
   // the configuration key is the run id without the seed
-  RunRecord seed1 = d.runs[0];
+  ReportRun seed1 = d.runs[0];
   seed1.seed = 1;
   CHECK(ConfigurationKey(seed1) == ConfigurationKey(d.runs[0]));
   CHECK(ConfigurationKey(d.runs[1]) != ConfigurationKey(d.runs[0]));
@@ -87,9 +87,9 @@ TEST_CASE("Three configurations under one label are three rows, never three seed
 }
 
 TEST_CASE("A label with two configurations: the paper table uses the sweep's") {
-  std::vector<RunRecord> runs;
+  std::vector<ReportRun> runs;
   for (uint64_t s = 0; s < 3; ++s) {
-    RunRecord in_sweep = Mujoco("Hopper", "qwr", "QWR-LSE", s, 1700.0 + s);
+    ReportRun in_sweep = Mujoco("Hopper", "qwr", "QWR-LSE", s, 1700.0 + s);
     in_sweep.sweep = "paper-mujoco";
     runs.push_back(in_sweep);
   }
@@ -98,8 +98,8 @@ TEST_CASE("A label with two configurations: the paper table uses the sweep's") {
   const std::vector<ConfigurationSplit> splits = SplitConfigurations(runs);
   REQUIRE(splits.size() == 1);
   CHECK(splits[0].preferred == "QWR-LSE {hidden=256}");  // 3 sweep runs beat 4 others
-  std::vector<const RunRecord*> ptrs;
-  for (const RunRecord& r : runs) ptrs.push_back(&r);
+  std::vector<const ReportRun*> ptrs;
+  for (const ReportRun& r : runs) ptrs.push_back(&r);
   const PaperTable t =
       ComputePaperTable(ptrs, LoadReference(DefaultReferencePath()), splits, PaperTableOptions{});
   for (const PaperCell& c : t.cells) {
@@ -117,16 +117,16 @@ ReportData PaperData() {
   ReportData d;
   const std::vector<double> lse = {-60.0, -40.0, 0.0, 40.0, 60.0};
   for (uint64_t s = 0; s < 5; ++s) {
-    RunRecord r = Mujoco("Hopper", "qwr", "QWR-LSE", s, lse[s]);
+    ReportRun r = Mujoco("Hopper", "qwr", "QWR-LSE", s, lse[s]);
     r.iteration_stats = {{100, 100000, "eval/mean_length", 80.0}};
     r.episodes = {{95000, 30.0}, {99000, 50.0}, {80000, 1000.0}};  // the last two count
     d.runs.push_back(r);
-    RunRecord sac = Mujoco("Hopper", "sac", "SAC", s, 1010.0 + s);
+    ReportRun sac = Mujoco("Hopper", "sac", "SAC", s, 1010.0 + s);
     sac.iteration_stats = {{100, 100000, "eval/mean_length", 1000.0}};
     d.runs.push_back(sac);
   }
   for (uint64_t s = 0; s < 3; ++s) d.runs.push_back(Mujoco("Hopper", "awr", "AWR", s, 20.0 + s));
-  RunRecord failed = Mujoco("Hopper", "awr", "AWR", 3, 0.0);
+  ReportRun failed = Mujoco("Hopper", "awr", "AWR", 3, 0.0);
   failed.status = "failed";
   d.runs.push_back(failed);
   return d;
@@ -188,7 +188,7 @@ TEST_CASE("The summary is the first section and says the state-determines-action
   ReportData d = PaperData();
   auto chain = [](const std::string& env, const std::string& label, const std::string& algo,
                   uint64_t seed, double final, double agreement) {
-    RunRecord r = Mujoco(env, algo, label, seed, final, "memorizing");
+    ReportRun r = Mujoco(env, algo, label, seed, final, "memorizing");
     r.suite = "toy";
     r.budget = 20000;
     r.evals = {{10000, 0.0, 0, 1}, {20000, final, 0, 2}};

@@ -17,10 +17,10 @@ namespace qwr::reports::test_util {
 
 // A done run of `algo` under `label`, trained to 100K steps: evaluations at 0, 50K (`half`) and
 // 100K (`final`) steps, `wall` seconds of wall and CPU time.
-inline RunRecord MakeRun(const std::string& env, const std::string& suite, const std::string& algo,
+inline ReportRun MakeRun(const std::string& env, const std::string& suite, const std::string& algo,
                          const std::string& label, uint64_t seed, double half, double final,
                          double wall) {
-  RunRecord r;
+  ReportRun r;
   r.run_id = env + "-" + label + "-" + std::to_string(seed);
   r.algo = algo;
   r.label = label;

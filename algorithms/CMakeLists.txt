@@ -8,3 +8,5 @@ add_library(qwr_algorithms registry.cc loop_settings.cc actor.cc random/random_a
                            ppo/settings.cc ppo/ppo_agent.cc)
 target_include_directories(qwr_algorithms PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(qwr_algorithms PUBLIC qwr_core qwr_replay qwr_nn)
+# Theorem 2 of the QWR paper on the enumerated chain, computed for `qwr report`
+target_sources(qwr_algorithms PRIVATE qwr/theorem2.cc)

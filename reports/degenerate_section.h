@@ -1,8 +1,15 @@
-// The state-determines-action verdict (Theorem 1 of the QWR paper; issue 14), computed as data
-// and rendered separately (builder.cc only places the rendered pieces in the page).
+// The state-determines-action section (Theorem 1 of the QWR paper; issue 14): the verdict,
+// computed as data (degenerate_verdict.cc) and rendered separately (degenerate_render.cc, with the
+// Theorem 2 check), and the section of the page that places them beside the per-chain prose
+// (degenerate_section.cc).
+//
+// The memorizing AWR, the one label the rule and the prose are about: the label of the awr runs
+// on the chains that is not among `smooth_labels` (IsMemorizingAwr); a chain set with none, or
+// with several, makes every row `insufficient`.
 //
 // The rule, fixed before the runs: with U the exact return of the uniform behaviour policy on a
-// chain (envs/toy/chain.h, UniformReturn()), final returns at each run's budget and 95 %
+// chain (envs/toy/chain.h, UniformReturn(); the application passes it in
+// ReportData::uniform_returns), final returns at each run's budget and 95 %
 // percentile bootstrap CIs of the mean over seeds, the premise chain (ChainContinuous: every
 // buffer state has one action) `shows` the case if and only if
 //   1. the memorizing AWR's mean final agreement with the buffer actions >= kCloneAgreement;
@@ -18,6 +25,7 @@
 #define QWR_REPORTS_DEGENERATE_SECTION_H_
 
 #include <cstdint>
+#include <map>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -37,11 +45,9 @@ enum class Verdict { kShows, kDoesNotShow, kInsufficient };
 // "shows", "does_not_show", "insufficient"
 std::string_view VerdictName(Verdict verdict);
 
-// The exact uniform-policy return of a chain env by name (NaN if `env` is not a chain).
-double ChainUniformReturn(const std::string& env);
-
 struct DegenerateOptions {
-  std::string awr_label = "AWR-memorizing";  // the memorizing AWR the rule is about
+  // awr labels with a smooth policy (not bound by Theorem 1); the other awr label memorizes
+  std::vector<std::string> smooth_labels = {"AWR-smooth"};
   std::string qwr_label = "QWR-LSE";
   std::string behaviour_label = "Behaviour";
   std::vector<std::string> control_envs = {"ChainGrid"};
@@ -50,7 +56,15 @@ struct DegenerateOptions {
   uint64_t bootstrap_seed = 0;
   // the report's label colours (empty: the chain's labels in order of appearance)
   LabelPalette palette;
+  // env → the exact return of the uniform policy (ReportData::uniform_returns; an env without
+  // one is insufficient)
+  std::map<std::string, double> uniform_returns;
 };
+
+// Whether runs of `label` with registry algorithm `algo` are a memorizing AWR: an awr label not
+// among options.smooth_labels. The one definition of the verdict and of the section's prose.
+bool IsMemorizingAwr(const std::string& label, const std::string& algo,
+                     const DegenerateOptions& options);
 
 // the final returns of one label on one env
 struct GroupResult {
@@ -88,14 +102,20 @@ struct DegenerateRendering {
   std::string verdict_csv;  // degenerate_verdict.csv
   // per chain, its one figure: every AWR label's agreement beside every label's return curve
   std::vector<DegenerateFigure> figures;
-  std::vector<std::string> theorem2_paragraphs;
-  std::vector<DegenerateFigure> theorem2_figures;
-  std::string theorem2_csv;  // theorem2_kl.csv
 };
 
 DegenerateRendering RenderDegenerate(const std::vector<ChainVerdict>& verdicts,
                                      const std::vector<const ReportRun*>& chain_runs,
                                      const DegenerateOptions& options);
+
+// The Theorem 2 check as the report shows it: its paragraph, the KL figure and theorem2_kl.csv.
+struct Theorem2Rendering {
+  std::vector<std::string> paragraphs;
+  std::vector<DegenerateFigure> figures;
+  std::string csv;  // theorem2_kl.csv
+};
+
+Theorem2Rendering RenderTheorem2(const Theorem2Numbers& numbers);
 
 }  // namespace qwr::reports
 

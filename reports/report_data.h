@@ -4,6 +4,8 @@
 #define QWR_REPORTS_REPORT_DATA_H_
 
 #include <cstdint>
+#include <map>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -72,10 +74,30 @@ struct TrainingScore {
   int64_t episodes = 0;
 };
 
-// Everything a report needs.
+// Theorem 2 of the QWR paper on the enumerated chain, computed by the application
+// (algorithms/qwr/theorem2.h) for the state-determines-action section: the settings it ran with
+// and its numbers.
+struct Theorem2Numbers {
+  double gamma = 0.0;     // discount of Q_μ
+  double beta = 0.0;      // temperature of π*
+  double mu_right = 0.0;  // μ(right | s) in every state
+  double actor_lr = 0.0;  // Adam step size
+  int actor_steps = 0;
+  std::vector<double> kl;  // kl[t]: mean over states of KL(π* ‖ π) after t actor steps
+  std::vector<double> pi_star_right;  // π*(right | k), one per chain state
+};
+
+// Everything a report needs. Besides the runs (the loader's, from the database), the numbers
+// the report shows but does not compute: the application fills them (harness/app/
+// commands_report.cc), so that reports/ needs no algorithm and no environment.
 struct ReportData {
   std::string sweep;  // sweep name (empty: all runs of the database)
   std::vector<ReportRun> runs;
+  // env → the exact return of the uniform policy on it (the chains' behaviour policy,
+  // envs/toy/chain.h); the state-determines-action verdict needs it for every chain
+  std::map<std::string, double> uniform_returns;
+  // the Theorem 2 check (empty: the section says it was not computed)
+  std::optional<Theorem2Numbers> theorem2;
 };
 
 // The label of a run: `label`, or `algo` when the label is empty.

@@ -1,5 +1,6 @@
-// qwr report: database → ReportData (reports/load.h) → index.html, report.md and CSV files
-// (reports/builder.h).
+// qwr report: database → ReportData (reports/load.h), plus the numbers the report shows but
+// does not compute (each chain's uniform-policy return, envs/toy/chain.h; the Theorem 2 check,
+// algorithms/qwr/theorem2.h) → index.html, report.md and CSV files (reports/builder.h).
 //
 // Exit codes: 0 when the report has results; 1 when the database file is missing (the message
 // names the path) or when it has no finished run to compare (no runs at all, or none done: the
@@ -16,8 +17,10 @@
 #include <string>
 #include <vector>
 
+#include "algorithms/qwr/theorem2.h"
 #include "core/error.h"
 #include "db/store.h"
+#include "envs/toy/chain.h"
 #include "harness/app/commands.h"
 #include "reports/builder.h"
 #include "reports/load.h"
@@ -34,6 +37,22 @@ struct ReportFlags {
   std::string bootstrap_seed = "0";
   std::string reps;  // empty: the builder's defaults
 };
+
+// the Theorem 2 check on the toy chain's grid, as the report shows it
+reports::Theorem2Numbers Theorem2() {
+  algorithms::qwr::Theorem2Options o;
+  o.states = envs::Chain::kGoalIndex;
+  const algorithms::qwr::Theorem2Result r = algorithms::qwr::RunTheorem2(o);
+  reports::Theorem2Numbers out;
+  out.gamma = o.gamma;
+  out.beta = o.beta;
+  out.mu_right = o.mu_right;
+  out.actor_lr = o.actor_lr;
+  out.actor_steps = o.actor_steps;
+  out.kl = r.kl;
+  out.pi_star_right = r.pi_star_right;
+  return out;
+}
 
 int RunReport(const ReportFlags& flags) {
   if (flags.db.empty()) throw core::UsageError("--db must name a database file, got ''");
@@ -57,7 +76,10 @@ int RunReport(const ReportFlags& flags) {
   db::Store store = db::Store::Open(flags.db, store_options);
   const std::optional<std::string> sweep =
       flags.sweep.empty() ? std::nullopt : std::optional<std::string>(flags.sweep);
-  const reports::ReportData data = reports::LoadReportData(store, sweep);
+  reports::ReportData data = reports::LoadReportData(store, sweep);
+  data.uniform_returns = {{"ChainContinuous", envs::ChainContinuous::UniformReturn()},
+                          {"ChainGrid", envs::ChainGrid::UniformReturn()}};
+  data.theorem2 = Theorem2();
 
   reports::ReportOptions options;
   options.bootstrap_seed = bootstrap_seed;

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "db/store.h"
+#include "envs/toy/chain.h"
 #include "harness/run.h"
 #include "reports/degenerate_section.h"
 #include "reports/load.h"
@@ -69,7 +70,11 @@ TEST_CASE("The demo sweep's chain cells show the state-determines-action case") 
   for (const reports::ReportRun& r : data.runs) {
     if (r.status == "done" && r.env.rfind("Chain", 0) == 0) chain.push_back(&r);
   }
-  const auto verdicts = reports::ComputeDegenerateVerdicts(chain, reports::DegenerateOptions{});
+  // the chains' exact uniform returns, as `qwr report` passes them
+  reports::DegenerateOptions options;
+  options.uniform_returns = {{"ChainContinuous", envs::ChainContinuous::UniformReturn()},
+                             {"ChainGrid", envs::ChainGrid::UniformReturn()}};
+  const auto verdicts = reports::ComputeDegenerateVerdicts(chain, options);
   REQUIRE(verdicts.size() == 2);
   for (const reports::ChainVerdict& v : verdicts) {
     std::string reasons;

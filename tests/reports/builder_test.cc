@@ -77,6 +77,7 @@ ReportData GoldenData() {
     d.runs.push_back(Run("ChainCont", "toy", "qwr", "QWR-LSE", s, 20.0, 30.0 + 2 * s));
     d.runs.push_back(Run("ChainCont", "toy", "behaviour", "Behaviour", s, 10.0 + s, 10.0 + s));
   }
+  d.theorem2 = test_util::SomeTheorem2();
   return d;
 }
 
@@ -315,6 +316,8 @@ ReportData ChainsData(double grid_awr) {
       d.runs.push_back(Run(env, "toy", "random", "Behaviour", s, 0.1, 0.1 + 0.01 * sd));
     }
   }
+  d.uniform_returns = test_util::ChainUniformReturns();
+  d.theorem2 = test_util::SomeTheorem2();
   return d;
 }
 

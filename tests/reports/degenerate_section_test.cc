@@ -1,6 +1,6 @@
 // The state-determines-action verdict as data (reports/degenerate_section.h): each condition of
-// the rule on small hand-made run sets, the rendering's CSV and text, the Theorem 2 check, and
-// the plot range that covers every band.
+// the rule on small hand-made run sets, the rendering's CSV and text, and the plot range that
+// covers every band (the Theorem 2 check: tests/algorithms/qwr/theorem2_test.cc).
 #include "reports/degenerate_section.h"
 
 #include <catch2/catch.hpp>
@@ -12,7 +12,6 @@
 #include "envs/toy/chain.h"
 #include "reports/builder.h"
 #include "reports/svg.h"
-#include "reports/theorem2.h"
 #include "tests/reports/test_util.h"
 
 namespace qwr::reports {
@@ -68,6 +67,7 @@ struct Chains {
 DegenerateOptions FastDegenerate() {
   DegenerateOptions o;
   o.reps = 500;
+  o.uniform_returns = test_util::ChainUniformReturns();
   return o;
 }
 
@@ -155,6 +155,8 @@ TEST_CASE("The rendering writes one CSV row per chain and states the verdict in 
   // the report folder holds the same verdict
   ReportData data;
   for (const ReportRun& run : c.runs) data.runs.push_back(run);
+  data.uniform_returns = test_util::ChainUniformReturns();
+  data.theorem2 = test_util::SomeTheorem2();
   ReportOptions o;
   o.comparison_reps = 500;
   o.aggregate_reps = 500;
@@ -165,19 +167,6 @@ TEST_CASE("The rendering writes one CSV row per chain and states the verdict in 
   CHECK(test_util::FindRow(rows, {{"env", "ChainContinuous"}}).at("verdict") == "shows");
   const std::string md = test_util::ReadAll(dir / "report.md");
   CHECK(md.find("ChainContinuous (every state has one action): shows.") != std::string::npos);
-}
-
-TEST_CASE("QWR's actor update reaches pi* on the enumerated chain within 0.01 nats") {
-  const Theorem2Result r = RunTheorem2();
-  REQUIRE(r.kl.size() == static_cast<size_t>(Theorem2Options{}.actor_steps) + 1);
-  INFO("KL before " << r.kl.front() << ", after " << r.kl.back());
-  CHECK(r.kl.back() <= 0.01);
-  CHECK(r.kl.front() > 100 * r.kl.back());
-  // π* is not μ: near the goal it goes right almost surely, and π follows it in every state
-  CHECK(r.pi_star_right.back() > 0.99);
-  for (size_t k = 0; k < r.pi_right.size(); ++k) {
-    CHECK(std::abs(r.pi_right[k] - r.pi_star_right[k]) < 0.01);
-  }
 }
 
 TEST_CASE("A plot's y range covers a band where the mean is missing") {

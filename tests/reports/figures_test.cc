@@ -70,6 +70,8 @@ ReportData MixedData() {
       d.runs.push_back(MixedRun(env, "toy", "random", "Behaviour", s, 0.1 + 0.01 * sd, 20.0));
     }
   }
+  d.uniform_returns = test_util::ChainUniformReturns();
+  d.theorem2 = test_util::SomeTheorem2();
   return d;
 }
 

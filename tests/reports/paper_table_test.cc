@@ -203,6 +203,7 @@ TEST_CASE("The summary is the first section and says the state-determines-action
     d.runs.push_back(chain("ChainGrid", "QWR-LSE", "qwr", s, 1.0, -1));
     d.runs.push_back(chain("ChainGrid", "Behaviour", "random", s, 0.3, -1));
   }
+  d.uniform_returns = test_util::ChainUniformReturns();
   const fs::path dir = TempDir("summary_first");
   BuildReport(d, TableReportOptions(), dir.string());
   const std::string md = ReadAll(dir / "report.md");

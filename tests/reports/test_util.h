@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "envs/toy/chain.h"
 #include "reports/report_data.h"
 
 namespace qwr::reports::test_util {
@@ -36,6 +37,27 @@ inline ReportRun MakeRun(const std::string& env, const std::string& suite, const
   r.budget = 100000;
   r.evals = {{0, 0.0, 0.0, 0.0}, {50000, half, 1.0, wall / 2}, {100000, final, 1.0, wall}};
   return r;
+}
+
+// The exact uniform-policy returns of the two chains, as `qwr report` passes them.
+inline std::map<std::string, double> ChainUniformReturns() {
+  return {{"ChainContinuous", envs::ChainContinuous::UniformReturn()},
+          {"ChainGrid", envs::ChainGrid::UniformReturn()}};
+}
+
+// Theorem 2 numbers in the shape `qwr report` passes them (algorithms/qwr/theorem2.h computes
+// the real ones; tests/algorithms/qwr/theorem2_test.cc checks those): a KL that falls over 2
+// actor steps on a chain of 20 states.
+inline Theorem2Numbers SomeTheorem2() {
+  Theorem2Numbers t;
+  t.gamma = 0.9;
+  t.beta = 0.1;
+  t.mu_right = 0.5;
+  t.actor_lr = 1e-2;
+  t.actor_steps = 2;
+  t.kl = {0.5, 0.05, 0.001};
+  for (int k = 0; k < 20; ++k) t.pi_star_right.push_back(0.5 + 0.025 * k);
+  return t;
 }
 
 inline std::string ReadAll(const std::filesystem::path& p) {

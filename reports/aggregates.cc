@@ -9,7 +9,6 @@
 #include <string_view>
 #include <utility>
 
-#include "core/serialize.h"
 #include "core/strings.h"
 #include "reports/cells.h"
 #include "reports/sections.h"

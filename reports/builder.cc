@@ -10,7 +10,6 @@
 
 #include "core/error.h"
 #include "core/provenance.h"
-#include "core/serialize.h"
 #include "core/strings.h"
 #include "reports/cells.h"
 #include "reports/configuration.h"

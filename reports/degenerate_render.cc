@@ -9,7 +9,6 @@
 #include <set>
 #include <utility>
 
-#include "core/rng.h"
 #include "core/strings.h"
 #include "reports/cells.h"
 #include "reports/degenerate_section.h"

@@ -6,7 +6,6 @@
 #include <set>
 #include <utility>
 
-#include "core/serialize.h"
 #include "core/strings.h"
 #include "reports/cells.h"
 #include "reports/sections.h"

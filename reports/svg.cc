@@ -234,33 +234,40 @@ double TextWidth(std::string_view text, double font_size, bool bold) {
   return em * font_size * (bold ? 1.1 : 1.0);
 }
 
-std::string LinePlotSvg(const PlotSpec& spec) {
-  // the legend column fits its longest entry, the plot its title: nothing is cut
+namespace {
+
+// where a line plot's parts go and what its axes span: the legend column fits its longest
+// entry and the plot its title, so that nothing is cut
+struct PlotFrame {
+  int width = 0, height = 0, legend_width = 0, plot_height = 0;
+  double plot_w = 0, plot_h = 0;
+  std::vector<std::string> caption;  // wrapped lines
+  double x_lo = 0, x_hi = 0, y_lo = 0, y_hi = 0;
+  bool has_data = false;
+
+  double Px(double x) const { return kMarginLeft + (x - x_lo) / (x_hi - x_lo) * plot_w; }
+  double Py(double y) const { return kMarginTop + (y_hi - y) / (y_hi - y_lo) * plot_h; }
+};
+
+void Layout(const PlotSpec& spec, PlotFrame& f) {
   double longest = 0.0;
   for (const Series& s : spec.series) longest = std::max(longest, TextWidth(s.name, kFontSize));
-  const int legend_width = std::max(kMinLegendWidth, 8 + 24 + static_cast<int>(longest) + 10);
+  f.legend_width = std::max(kMinLegendWidth, 8 + 24 + static_cast<int>(longest) + 10);
   const int title_width =
       kMarginLeft + static_cast<int>(TextWidth(spec.title, kTitleFontSize, true)) + kMarginRight;
-  const int width = std::max(
-      {spec.width, legend_width + kMarginLeft + kMarginRight + kMinPlotWidth, title_width});
+  f.width = std::max(
+      {spec.width, f.legend_width + kMarginLeft + kMarginRight + kMinPlotWidth, title_width});
   const int legend_height = kMarginTop + 10 + kLegendRow * static_cast<int>(spec.series.size());
-  const int plot_height = std::max(spec.height, legend_height + kMarginBottom);
-  const std::vector<std::string> caption = Wrap(spec.caption, width - 16.0);
-  const int caption_height = static_cast<int>(caption.size()) * kCaptionLineHeight + 6;
-  const int height = plot_height + caption_height;
-  const double plot_w = width - legend_width - kMarginLeft - kMarginRight;
-  const double plot_h = plot_height - kMarginTop - kMarginBottom;
-  // a series without a style of its own takes the colour of its position
-  const auto style = [&](size_t k) -> SeriesStyle {
-    const Series& s = spec.series[k];
-    if (!s.style.color.empty()) return s.style;
-    return {kColors[k % std::size(kColors)], ""};
-  };
-  const auto dash = [](const SeriesStyle& st) {
-    return st.dash.empty() ? std::string() : " stroke-dasharray=\"" + st.dash + "\"";
-  };
+  f.plot_height = std::max(spec.height, legend_height + kMarginBottom);
+  f.caption = Wrap(spec.caption, f.width - 16.0);
+  const int caption_height = static_cast<int>(f.caption.size()) * kCaptionLineHeight + 6;
+  f.height = f.plot_height + caption_height;
+  f.plot_w = f.width - f.legend_width - kMarginLeft - kMarginRight;
+  f.plot_h = f.plot_height - kMarginTop - kMarginBottom;
+}
 
-  // data ranges over lines and bands
+// data ranges over lines and bands, then the spec's bounds and padding
+void Ranges(const PlotSpec& spec, PlotFrame& f) {
   double x_lo = std::numeric_limits<double>::infinity(), x_hi = -x_lo;
   double y_lo = x_lo, y_hi = -x_lo;
   for (const Series& s : spec.series) {
@@ -280,8 +287,8 @@ std::string LinePlotSvg(const PlotSpec& spec) {
       y_hi = std::max(y_hi, s.hi[i]);
     }
   }
-  const bool has_data = std::isfinite(x_lo);
-  if (!has_data) x_lo = 0, x_hi = 1, y_lo = 0, y_hi = 1;
+  f.has_data = std::isfinite(x_lo);
+  if (!f.has_data) x_lo = 0, x_hi = 1, y_lo = 0, y_hi = 1;
   if (spec.y_min) y_lo = *spec.y_min;
   if (spec.y_max) y_hi = *spec.y_max;
   if (x_hi == x_lo) x_lo -= 0.5, x_hi += 0.5;
@@ -291,94 +298,131 @@ std::string LinePlotSvg(const PlotSpec& spec) {
     y_lo -= pad;
     y_hi += pad;
   }
-  auto px = [&](double x) { return kMarginLeft + (x - x_lo) / (x_hi - x_lo) * plot_w; };
-  auto py = [&](double y) { return kMarginTop + (y_hi - y) / (y_hi - y_lo) * plot_h; };
+  f.x_lo = x_lo;
+  f.x_hi = x_hi;
+  f.y_lo = y_lo;
+  f.y_hi = y_hi;
+}
 
+// the frame, grid, ticks and axis labels (and "no data" when there is none)
+std::string Axes(const PlotSpec& spec, const PlotFrame& f) {
   std::string out = fmt::format(
-      "<svg class=\"plot\" xmlns=\"http://www.w3.org/2000/svg\" width=\"{0}\" height=\"{1}\" "
-      "viewBox=\"0 0 {0} {1}\" font-family=\"sans-serif\" font-size=\"11\" role=\"img\">\n"
-      "<title>{2}</title>\n<rect width=\"{0}\" height=\"{1}\" fill=\"#ffffff\"/>\n",
-      width, height, EscapeXml(spec.title));
-  out += fmt::format(
-      "<text class=\"title\" x=\"{}\" y=\"18\" font-size=\"13\" font-weight=\"bold\">{}</text>\n",
-      kMarginLeft, EscapeXml(spec.title));
-
-  // axes, grid and ticks
-  out += fmt::format(
       "<rect x=\"{}\" y=\"{}\" width=\"{:.1f}\" height=\"{:.1f}\" fill=\"none\" "
       "stroke=\"#444\"/>\n",
-      kMarginLeft, kMarginTop, plot_w, plot_h);
-  for (double t : NiceTicks(x_lo, x_hi)) {
-    const double x = px(t);
+      kMarginLeft, kMarginTop, f.plot_w, f.plot_h);
+  for (double t : NiceTicks(f.x_lo, f.x_hi)) {
+    const double x = f.Px(t);
     out += fmt::format(
         "<line x1=\"{0:.1f}\" y1=\"{1}\" x2=\"{0:.1f}\" y2=\"{2:.1f}\" stroke=\"#e4e4e4\"/>"
         "<text x=\"{0:.1f}\" y=\"{3:.1f}\" text-anchor=\"middle\">{4}</text>\n",
-        x, kMarginTop, kMarginTop + plot_h, kMarginTop + plot_h + 14, EscapeXml(FormatNumber(t)));
+        x, kMarginTop, kMarginTop + f.plot_h, kMarginTop + f.plot_h + 14,
+        EscapeXml(FormatNumber(t)));
   }
-  for (double t : NiceTicks(y_lo, y_hi)) {
-    const double y = py(t);
+  for (double t : NiceTicks(f.y_lo, f.y_hi)) {
+    const double y = f.Py(t);
     out += fmt::format(
         "<line x1=\"{0}\" y1=\"{1:.1f}\" x2=\"{2:.1f}\" y2=\"{1:.1f}\" stroke=\"#e4e4e4\"/>"
         "<text x=\"{3}\" y=\"{4:.1f}\" text-anchor=\"end\">{5}</text>\n",
-        kMarginLeft, y, kMarginLeft + plot_w, kMarginLeft - 4, y + 4, EscapeXml(FormatNumber(t)));
+        kMarginLeft, y, kMarginLeft + f.plot_w, kMarginLeft - 4, y + 4, EscapeXml(FormatNumber(t)));
   }
   out += fmt::format(
       "<text class=\"x-label\" x=\"{:.1f}\" y=\"{:.1f}\" text-anchor=\"middle\">{}</text>\n",
-      kMarginLeft + plot_w / 2, kMarginTop + plot_h + 32, EscapeXml(spec.x_label));
+      kMarginLeft + f.plot_w / 2, kMarginTop + f.plot_h + 32, EscapeXml(spec.x_label));
   out += fmt::format(
       "<text class=\"y-label\" transform=\"translate(14,{:.1f}) rotate(-90)\" "
       "text-anchor=\"middle\">{}</text>\n",
-      kMarginTop + plot_h / 2, EscapeXml(spec.y_label));
-  if (!has_data) {
+      kMarginTop + f.plot_h / 2, EscapeXml(spec.y_label));
+  if (!f.has_data) {
     out += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\" text-anchor=\"middle\">no data</text>\n",
-                       kMarginLeft + plot_w / 2, kMarginTop + plot_h / 2);
+                       kMarginLeft + f.plot_w / 2, kMarginTop + f.plot_h / 2);
   }
+  return out;
+}
 
-  // bands first, then lines on top
+// a series' style: its own, or the colour of its position
+SeriesStyle StyleOf(const PlotSpec& spec, size_t k) {
+  const Series& s = spec.series[k];
+  if (!s.style.color.empty()) return s.style;
+  return {kColors[k % std::size(kColors)], ""};
+}
+
+std::string DashAttribute(const SeriesStyle& st) {
+  return st.dash.empty() ? std::string() : " stroke-dasharray=\"" + st.dash + "\"";
+}
+
+// every band, below the lines
+std::string Bands(const PlotSpec& spec, const PlotFrame& f) {
+  std::string out;
   for (size_t k = 0; k < spec.series.size(); ++k) {
     const Series& s = spec.series[k];
     if (s.lo.empty() || s.hi.empty()) continue;
-    const SeriesStyle st = style(k);
+    const SeriesStyle st = StyleOf(spec, k);
     for (auto [a, b] : FiniteSegments(s.x.size(), {&s.x, &s.lo, &s.hi})) {
       std::string points;
       for (size_t i = a; i < b; ++i)
-        points += fmt::format("{:.1f},{:.1f} ", px(s.x[i]), py(s.hi[i]));
-      for (size_t i = b; i-- > a;) points += fmt::format("{:.1f},{:.1f} ", px(s.x[i]), py(s.lo[i]));
+        points += fmt::format("{:.1f},{:.1f} ", f.Px(s.x[i]), f.Py(s.hi[i]));
+      for (size_t i = b; i-- > a;)
+        points += fmt::format("{:.1f},{:.1f} ", f.Px(s.x[i]), f.Py(s.lo[i]));
       out +=
           fmt::format("<polygon points=\"{}\" fill=\"{}\" fill-opacity=\"0.2\" stroke=\"none\"/>\n",
                       points, st.color);
     }
   }
+  return out;
+}
+
+// every line (a single finite point as a dot) and its legend entry
+std::string Lines(const PlotSpec& spec, const PlotFrame& f) {
+  std::string out;
   for (size_t k = 0; k < spec.series.size(); ++k) {
     const Series& s = spec.series[k];
-    const SeriesStyle st = style(k);
+    const SeriesStyle st = StyleOf(spec, k);
     for (auto [a, b] : FiniteSegments(s.x.size(), {&s.x, &s.y})) {
       std::string points;
       for (size_t i = a; i < b; ++i)
-        points += fmt::format("{:.1f},{:.1f} ", px(s.x[i]), py(s.y[i]));
+        points += fmt::format("{:.1f},{:.1f} ", f.Px(s.x[i]), f.Py(s.y[i]));
       if (b - a == 1) {
         out += fmt::format("<circle cx=\"{:.1f}\" cy=\"{:.1f}\" r=\"2.5\" fill=\"{}\"/>\n",
-                           px(s.x[a]), py(s.y[a]), st.color);
+                           f.Px(s.x[a]), f.Py(s.y[a]), st.color);
       } else {
         out += fmt::format(
             "<polyline points=\"{}\" fill=\"none\" stroke=\"{}\" stroke-width=\"1.8\"{}/>\n",
-            points, st.color, dash(st));
+            points, st.color, DashAttribute(st));
       }
     }
     // legend entry
     const double ly = kMarginTop + 10 + static_cast<double>(kLegendRow * k);
-    const double lx = width - legend_width + 8;
+    const double lx = f.width - f.legend_width + 8;
     out += fmt::format(
         "<line x1=\"{0:.1f}\" y1=\"{1:.1f}\" x2=\"{2:.1f}\" y2=\"{1:.1f}\" stroke=\"{3}\" "
         "stroke-width=\"3\"{7}/><text class=\"legend\" x=\"{4:.1f}\" y=\"{5:.1f}\">{6}</text>\n",
-        lx, ly, lx + 18, st.color, lx + 24, ly + 4, EscapeXml(s.name), dash(st));
+        lx, ly, lx + 18, st.color, lx + 24, ly + 4, EscapeXml(s.name), DashAttribute(st));
   }
+  return out;
+}
 
-  // caption
-  for (size_t i = 0; i < caption.size(); ++i) {
+}  // namespace
+
+std::string LinePlotSvg(const PlotSpec& spec) {
+  PlotFrame f;
+  Layout(spec, f);
+  Ranges(spec, f);
+  std::string out = fmt::format(
+      "<svg class=\"plot\" xmlns=\"http://www.w3.org/2000/svg\" width=\"{0}\" height=\"{1}\" "
+      "viewBox=\"0 0 {0} {1}\" font-family=\"sans-serif\" font-size=\"11\" role=\"img\">\n"
+      "<title>{2}</title>\n<rect width=\"{0}\" height=\"{1}\" fill=\"#ffffff\"/>\n",
+      f.width, f.height, EscapeXml(spec.title));
+  out += fmt::format(
+      "<text class=\"title\" x=\"{}\" y=\"18\" font-size=\"13\" font-weight=\"bold\">{}</text>\n",
+      kMarginLeft, EscapeXml(spec.title));
+  out += Axes(spec, f);
+  // bands first, then lines on top
+  out += Bands(spec, f);
+  out += Lines(spec, f);
+  for (size_t i = 0; i < f.caption.size(); ++i) {
     out += fmt::format("<text class=\"caption\" x=\"8\" y=\"{}\" fill=\"#333\">{}</text>\n",
-                       plot_height + kCaptionLineHeight * static_cast<int>(i) + 4,
-                       EscapeXml(caption[i]));
+                       f.plot_height + kCaptionLineHeight * static_cast<int>(i) + 4,
+                       EscapeXml(f.caption[i]));
   }
   out += "</svg>\n";
   return out;

@@ -35,7 +35,7 @@ add_subdirectory(db)
 add_subdirectory(harness)
 add_subdirectory(sweeps)
 add_subdirectory(reports)
-add_subdirectory(harness/app)
+add_subdirectory(app)
 include(cmake/Data.cmake)
 
 if(QWR_BUILD_TESTS)

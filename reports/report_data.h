@@ -88,7 +88,7 @@ struct Theorem2Numbers {
 };
 
 // Everything a report needs. Besides the runs (the loader's, from the database), the numbers
-// the report shows but does not compute: the application fills them (harness/app/
+// the report shows but does not compute: the application fills them (app/
 // commands_report.cc), so that reports/ needs no algorithm and no environment.
 struct ReportData {
   std::string sweep;  // sweep name (empty: all runs of the database)

@@ -20,7 +20,7 @@
 #include "core/strings.h"
 #include "db/store.h"
 #include "envs/registry.h"
-#include "harness/app/commands.h"
+#include "app/commands.h"
 
 namespace qwr::app {
 namespace {

@@ -1,6 +1,6 @@
 // Subcommand registration for the `qwr` binary.
-#ifndef QWR_HARNESS_APP_COMMANDS_H_
-#define QWR_HARNESS_APP_COMMANDS_H_
+#ifndef QWR_APP_COMMANDS_H_
+#define QWR_APP_COMMANDS_H_
 
 #include <CLI/CLI.hpp>
 #include <cstdint>
@@ -55,4 +55,4 @@ void AddReportCommands(CLI::App& app);
 
 }  // namespace qwr::app
 
-#endif  // QWR_HARNESS_APP_COMMANDS_H_
+#endif  // QWR_APP_COMMANDS_H_

@@ -1,4 +1,4 @@
-#include "harness/app/commands.h"
+#include "app/commands.h"
 
 #include <fmt/format.h>
 

@@ -19,7 +19,7 @@
 #include "core/serialize.h"
 #include "core/strings.h"
 #include "db/store.h"
-#include "harness/app/commands.h"
+#include "app/commands.h"
 #include "harness/cost.h"
 #include "harness/run.h"
 #include "harness/status.h"

@@ -21,7 +21,7 @@
 #include "core/error.h"
 #include "db/store.h"
 #include "envs/toy/chain.h"
-#include "harness/app/commands.h"
+#include "app/commands.h"
 #include "reports/builder.h"
 #include "reports/load.h"
 

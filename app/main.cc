@@ -7,7 +7,7 @@
 #include "core/error.h"
 #include "core/interrupt.h"
 #include "core/provenance.h"
-#include "harness/app/commands.h"
+#include "app/commands.h"
 
 int main(int argc, char** argv) {
   // before any work: a SIGINT/SIGTERM/SIGHUP from now on is an interruption (exit 75)

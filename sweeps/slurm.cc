@@ -66,39 +66,13 @@ void WriteScript(const fs::path& path, const std::string& text) {
   }
 }
 
-}  // namespace
-
-void WriteSlurm(const Plan& plan, const std::string& dir, const SlurmOptions& options) {
+// The array: one task per cell, each into its own shard (SQLite must not be shared across
+// hosts); qwr runs in the background so that the batch shell can forward USR1 to it.
+std::string ArrayScript(const Plan& plan, const SlurmOptions& options, const fs::path& root,
+                        const std::string& qwr, const std::string& name) {
   const size_t n = plan.cells.size();
-  if (n == 0) throw core::UsageError("the sweep has no cells to submit");
-  if (options.qwr_binary.empty()) throw core::UsageError("Slurm scripts need the qwr binary path");
-  if (options.db.empty()) throw core::UsageError("Slurm scripts need the database to merge into");
-  if (options.max_parallel < 0) throw core::UsageError("the array parallelism must be >= 0");
-  if (options.cpus_per_task < 1) throw core::UsageError("--cpus-per-task must be at least 1");
-  const fs::path root = fs::absolute(dir).lexically_normal();
-  const std::string db = fs::absolute(options.db).lexically_normal().string();
-  const std::string qwr = options.qwr_binary;
-  RequireSafe("the Slurm folder", root.string());
-  RequireSafe("--time", options.time);
-  RequireSafe("the merge job's --time", options.merge_time);
-  if (!options.mem.empty()) RequireSafe("--mem", options.mem);
-  if (!options.partition.empty()) RequireSafe("--partition", options.partition);
-
-  std::error_code ec;
-  for (const char* sub : {"logs", "shards"}) {
-    fs::create_directories(root / sub, ec);
-    if (ec) {
-      throw core::RuntimeError(
-          fmt::format("cannot create '{}': {}", (root / sub).string(), ec.message()));
-    }
-  }
-  WriteManifest(plan, (root / "manifest").string());
-  const std::string name = JobName(plan, options);
   const std::string limit =
       options.max_parallel > 0 ? fmt::format("%{}", options.max_parallel) : "";
-
-  // the array: one task per cell, each into its own shard (SQLite must not be shared across
-  // hosts); qwr runs in the background so that the batch shell can forward USR1 to it
   std::string array = "#!/bin/bash\n";
   array += fmt::format("#SBATCH --job-name={}\n", name);
   array += fmt::format("#SBATCH --array=0-{}{}\n", n - 1, limit);
@@ -136,9 +110,13 @@ if [ "$rc" -eq 75 ]; then
 fi
 exit "$rc"
 )SH";
-  WriteScript(root / "array.sbatch", array);
+  return array;
+}
 
-  // the merge: every shard into the main database (idempotent, so it can be repeated)
+// The merge: every shard into the main database (idempotent, so it can be repeated).
+std::string MergeScript(const Plan& plan, const SlurmOptions& options, const fs::path& root,
+                        const std::string& qwr, const std::string& name, const std::string& db) {
+  const size_t n = plan.cells.size();
   std::string merge = "#!/bin/bash\n";
   merge += fmt::format("#SBATCH --job-name={}-merge\n", name);
   merge += fmt::format("#SBATCH --output={}/logs/merge_%j.out\n", root.string());
@@ -156,9 +134,12 @@ fi
 mkdir -p "$(dirname "$db")"
 exec "$qwr" db merge "${shards[@]}" --into "$db"
 )SH";
-  WriteScript(root / "merge.sbatch", merge);
+  return merge;
+}
 
-  // submission: the array, then the merge once every task succeeded
+// Submission: the array, then the merge once every task succeeded.
+std::string SubmitScript(const Plan& plan, const fs::path& root, const std::string& db) {
+  const size_t n = plan.cells.size();
   std::string submit = fmt::format(
       "#!/bin/bash\n"
       "# submits sweep '{}': the job array ({} tasks) and the merge job chained after it\n"
@@ -172,7 +153,40 @@ printf 'array=%s\nmerge=%s\n' "$array" "$merge" > "$dir/jobs"
 )SH";
   submit += fmt::format(
       "echo \"submitted array job $array ({} tasks) and merge job $merge into {}\"\n", n, db);
-  WriteScript(root / "submit.sh", submit);
+  return submit;
+}
+
+}  // namespace
+
+void WriteSlurm(const Plan& plan, const std::string& dir, const SlurmOptions& options) {
+  const size_t n = plan.cells.size();
+  if (n == 0) throw core::UsageError("the sweep has no cells to submit");
+  if (options.qwr_binary.empty()) throw core::UsageError("Slurm scripts need the qwr binary path");
+  if (options.db.empty()) throw core::UsageError("Slurm scripts need the database to merge into");
+  if (options.max_parallel < 0) throw core::UsageError("the array parallelism must be >= 0");
+  if (options.cpus_per_task < 1) throw core::UsageError("--cpus-per-task must be at least 1");
+  const fs::path root = fs::absolute(dir).lexically_normal();
+  const std::string db = fs::absolute(options.db).lexically_normal().string();
+  const std::string qwr = options.qwr_binary;
+  RequireSafe("the Slurm folder", root.string());
+  RequireSafe("--time", options.time);
+  RequireSafe("the merge job's --time", options.merge_time);
+  if (!options.mem.empty()) RequireSafe("--mem", options.mem);
+  if (!options.partition.empty()) RequireSafe("--partition", options.partition);
+
+  std::error_code ec;
+  for (const char* sub : {"logs", "shards"}) {
+    fs::create_directories(root / sub, ec);
+    if (ec) {
+      throw core::RuntimeError(
+          fmt::format("cannot create '{}': {}", (root / sub).string(), ec.message()));
+    }
+  }
+  WriteManifest(plan, (root / "manifest").string());
+  const std::string name = JobName(plan, options);
+  WriteScript(root / "array.sbatch", ArrayScript(plan, options, root, qwr, name));
+  WriteScript(root / "merge.sbatch", MergeScript(plan, options, root, qwr, name, db));
+  WriteScript(root / "submit.sh", SubmitScript(plan, root, db));
 }
 
 }  // namespace qwr::sweeps

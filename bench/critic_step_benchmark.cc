@@ -21,6 +21,7 @@
 #include "algorithms/nn/gemm.h"
 #include "algorithms/qwr/qwr_agent.h"
 #include "algorithms/replay/replay_buffer.h"
+#include "bench/eigen_gemm.h"
 #include "core/rng.h"
 #include "core/spaces.h"
 
@@ -191,16 +192,7 @@ void BM_ActorStep(benchmark::State& state, EnvShape e) {
 // the CPU (only meaningful before anything pinned them: these run first, registered first)
 void Gemm(benchmark::State& state, int m, int k, int n, bool pinned) {
   if (pinned) nn::ConfigureEigenForReproducibility();
-  core::Rng rng(/*seed=*/3);
-  Matf a(m, k), b(k, n), c(m, n);
-  for (Eigen::Index i = 0; i < a.size(); ++i) a.data()[i] = static_cast<float>(rng.Normal());
-  for (Eigen::Index i = 0; i < b.size(); ++i) b.data()[i] = static_cast<float>(rng.Normal());
-  for (auto _ : state) {
-    c.noalias() = a * b;
-    benchmark::DoNotOptimize(c.data());
-    benchmark::ClobberMemory();
-  }
-  SetRate(state, 2.0 * m * n * k);
+  SetRate(state, bench_common::TimeEigenGemm(state, m, k, n));
 }
 
 void BM_Gemm(benchmark::State& state, int m, int k, int n) { Gemm(state, m, k, n, true); }
@@ -208,18 +200,12 @@ void BM_Gemm(benchmark::State& state, int m, int k, int n) { Gemm(state, m, k, n
 // the same product through the networks' backend (algorithms/nn/gemm.h): the best single-thread
 // sgemm of this build (libxsmm; Eigen in the portable build), the reference for "% of GEMM"
 void BM_BackendGemm(benchmark::State& state, int m, int k, int n) {
-  core::Rng rng(/*seed=*/3);
-  Matf a(m, k), b(k, n), c(m, n);
-  for (Eigen::Index i = 0; i < a.size(); ++i) a.data()[i] = static_cast<float>(rng.Normal());
-  for (Eigen::Index i = 0; i < b.size(); ++i) b.data()[i] = static_cast<float>(rng.Normal());
-  for (auto _ : state) {
-    nn::MatMul<float>(a, /*trans_a=*/false, b, /*trans_b=*/false, c);
-    benchmark::DoNotOptimize(c.data());
-    benchmark::ClobberMemory();
-  }
-  SetRate(state, 2.0 * m * n * k);
+  SetRate(state, bench_common::TimeGemm(state, m, k, n, [](const Matf& a, const Matf& b, Matf& c) {
+            nn::MatMul<float>(a, /*trans_a=*/false, b, /*trans_b=*/false, c);
+          }));
   state.SetLabel(nn::GemmBackendString());
 }
+
 void BM_GemmCpuCache(benchmark::State& state, int m, int k, int n) { Gemm(state, m, k, n, false); }
 
 // registered by hand: names keep their '/' exactly, and the CPU-cache GEMM runs first (before

@@ -214,10 +214,8 @@ struct DnnlMatmul {
   }
 };
 
-void BM_Dnnl(benchmark::State& state, Shape s) {
-  omp_set_num_threads(1);
-  Operands o = MakeOperands(s);
-  DnnlMatmul mm(s, o, dnnl::memory::data_type::f32, o.a.data(), o.b.data(), o.c.data());
+// times one oneDNN matmul into o.c
+void TimeDnnl(benchmark::State& state, Shape s, Operands& o, DnnlMatmul& mm) {
   for (auto _ : state) {
     mm.Run();
     benchmark::DoNotOptimize(o.c.data());
@@ -225,6 +223,13 @@ void BM_Dnnl(benchmark::State& state, Shape s) {
   }
   SetRate(state, s);
   state.SetLabel(mm.Label());
+}
+
+void BM_Dnnl(benchmark::State& state, Shape s) {
+  omp_set_num_threads(1);
+  Operands o = MakeOperands(s);
+  DnnlMatmul mm(s, o, dnnl::memory::data_type::f32, o.a.data(), o.b.data(), o.c.data());
+  TimeDnnl(state, s, o, mm);
 }
 
 // bf16 = the upper 16 bits of the float, rounded to nearest even
@@ -242,13 +247,7 @@ void BM_DnnlBf16(benchmark::State& state, Shape s) {
   for (size_t i = 0; i < a.size(); ++i) a[i] = ToBf16(o.a[i]);
   for (size_t i = 0; i < b.size(); ++i) b[i] = ToBf16(o.b[i]);
   DnnlMatmul mm(s, o, dnnl::memory::data_type::bf16, a.data(), b.data(), o.c.data());
-  for (auto _ : state) {
-    mm.Run();
-    benchmark::DoNotOptimize(o.c.data());
-    benchmark::ClobberMemory();
-  }
-  SetRate(state, s);
-  state.SetLabel(mm.Label());
+  TimeDnnl(state, s, o, mm);
 }
 #endif
 

@@ -19,6 +19,7 @@
 
 #include "algorithms/replay/replay_buffer.h"
 #include "algorithms/sac/sac_agent.h"
+#include "bench/eigen_gemm.h"
 #include "core/rng.h"
 #include "core/spaces.h"
 
@@ -141,16 +142,7 @@ void BM_SacAct(benchmark::State& state, EnvShape e) {
 
 void BM_Gemm(benchmark::State& state, int m, int k, int n) {
   nn::ConfigureEigenForReproducibility();
-  core::Rng rng(/*seed=*/3);
-  Matf a(m, k), b(k, n), c(m, n);
-  for (Eigen::Index i = 0; i < a.size(); ++i) a.data()[i] = static_cast<float>(rng.Normal());
-  for (Eigen::Index i = 0; i < b.size(); ++i) b.data()[i] = static_cast<float>(rng.Normal());
-  for (auto _ : state) {
-    c.noalias() = a * b;
-    benchmark::DoNotOptimize(c.data());
-    benchmark::ClobberMemory();
-  }
-  SetRate(state, 2.0 * m * n * k);
+  SetRate(state, bench_common::TimeEigenGemm(state, m, k, n));
 }
 
 void RegisterAll() {

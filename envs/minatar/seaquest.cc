@@ -110,6 +110,10 @@ double Seaquest::Surface() {
   return reward;
 }
 
+// One step of the game, in the order of MinAtar's Env.act (minatar/environments/seaquest.py:62
+// at kenjyoung/MinAtar 310c7c38): spawns, the player's action, then bullets, divers, enemy subs,
+// enemy bullets, fish and the timers. It stays whole, as the reference's one function is, so
+// that the two read side by side.
 std::pair<double, bool> Seaquest::GameStep(int action) {
   State& s = state_;
   double reward = 0.0;

@@ -14,8 +14,10 @@ packages=(
   build-essential cmake ninja-build pkg-config git clang clang-format procps hostname ccache
   libeigen3-dev libmujoco-dev libqhull-dev libsqlite3-dev sqlite3 libfmt-dev catch2
   libbenchmark-dev libcli11-dev libtomlplusplus-dev python3 python3-numpy libxsmm-dev
-  libgl-dev libopengl-dev libglx-dev libclang-rt-dev
+  libgl-dev libopengl-dev libglx-dev libclang-rt-dev universal-ctags
 )
+# Node.js and npm for the copy-paste detector (below), unless the machine has its own npm
+if ! command -v npm > /dev/null; then packages+=(nodejs npm); fi
 for arg in "$@"; do
   case "$arg" in
     --bench-peers)
@@ -32,17 +34,29 @@ missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
-if [ ${#missing[@]} -eq 0 ]; then
-  echo "setup.sh: all ${#packages[@]} packages present"
-  exit 0
-fi
-
 sudo=""
 if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
-export DEBIAN_FRONTEND=noninteractive
-echo "setup.sh: installing ${missing[*]}"
-# refresh the package lists when they are missing or older than a day
-if [ -z "$(find /var/lib/apt/lists -maxdepth 1 -name '*Packages*' -mtime -1 2>/dev/null | head -1)" ]; then
-  $sudo apt-get update -q
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "setup.sh: all ${#packages[@]} packages present"
+else
+  export DEBIAN_FRONTEND=noninteractive
+  echo "setup.sh: installing ${missing[*]}"
+  # refresh the package lists when they are missing or older than a day
+  if [ -z "$(find /var/lib/apt/lists -maxdepth 1 -name '*Packages*' -mtime -1 2>/dev/null | head -1)" ]; then
+    $sudo apt-get update -q
+  fi
+  $sudo apt-get install -y -q --no-install-recommends "${missing[@]}"
 fi
-$sudo apt-get install -y -q --no-install-recommends "${missing[@]}"
+
+# jscpd, the copy-paste detector of tests/structure/structure_check.sh, at one pinned version
+# from the npm registry into $QWR_TOOLS_DIR (default /usr/local/lib/qwr-tools), where CMake
+# finds it
+jscpd_version=5.4.2
+tools="${QWR_TOOLS_DIR:-/usr/local/lib/qwr-tools}"
+if ! grep -qs "\"version\": \"$jscpd_version\"" "$tools/node_modules/jscpd/package.json"; then
+  echo "setup.sh: installing jscpd $jscpd_version into $tools"
+  $sudo mkdir -p "$tools"
+  $sudo npm install --prefix "$tools" --no-save --no-audit --no-fund --loglevel=error \
+    "jscpd@$jscpd_version"
+fi
+"$tools/node_modules/.bin/jscpd" --version > /dev/null

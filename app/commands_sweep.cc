@@ -13,13 +13,13 @@
 #include <tuple>
 #include <vector>
 
+#include "app/commands.h"
 #include "core/clock.h"
 #include "core/error.h"
 #include "core/provenance.h"
 #include "core/serialize.h"
 #include "core/strings.h"
 #include "db/store.h"
-#include "app/commands.h"
 #include "harness/cost.h"
 #include "harness/run.h"
 #include "harness/status.h"
@@ -34,29 +34,13 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// the options `qwr run` would get for a cell (sweeps::QwrRunCommand): an empty preset is the
-// declared defaults
-harness::RunOptions CellRunOptions(const std::string& algo, const std::string& preset,
-                                   const core::Overrides& overrides,
-                                   const core::Overrides& env_overrides, const std::string& env,
-                                   uint64_t seed) {
-  harness::RunOptions o;
-  o.algo = algo;
-  o.preset = preset.empty() ? std::string(core::kDefaultsPreset) : preset;
-  o.overrides = overrides;
-  o.env_overrides = env_overrides;
-  o.env = env;
-  o.seed = seed;
-  return o;
-}
-
 // the sweeps resolver: the very ResolveRun of `qwr run`, so planned ids are the stored ids
 sweeps::ResolvedCell ResolveCell(const std::string& algo, const std::string& preset,
                                  const core::Overrides& overrides,
                                  const core::Overrides& env_overrides, const std::string& env,
                                  uint64_t seed) {
-  const harness::ResolvedRun r =
-      harness::ResolveRun(CellRunOptions(algo, preset, overrides, env_overrides, env, seed));
+  const harness::ResolvedRun r = harness::ResolveRun(
+      harness::CellRunOptions(algo, preset, overrides, env_overrides, env, seed));
   return {r.settings, r.run_id};
 }
 
@@ -382,8 +366,8 @@ struct TaskFlags {
 int RunTask(const TaskFlags& f) {
   const sweeps::Plan plan = sweeps::ReadManifest(f.manifest);
   const sweeps::Cell cell = sweeps::ReadManifestCell(f.manifest, f.index);
-  harness::RunOptions o = CellRunOptions(cell.algo, cell.preset, cell.overrides, cell.env_overrides,
-                                         cell.env, cell.seed);
+  harness::RunOptions o = harness::CellRunOptions(cell.algo, cell.preset, cell.overrides,
+                                                  cell.env_overrides, cell.env, cell.seed);
   o.db_path = f.db;
   o.budget_steps = cell.budget_steps;
   o.label = cell.label;

@@ -109,6 +109,19 @@ std::string ContinueText(const RunOptions& options, const ResolvedRun& r, const 
 
 }  // namespace
 
+RunOptions CellRunOptions(const std::string& algo, const std::string& preset,
+                          const core::Overrides& overrides, const core::Overrides& env_overrides,
+                          const std::string& env, uint64_t seed) {
+  RunOptions o;
+  o.algo = algo;
+  o.preset = preset.empty() ? std::string(core::kDefaultsPreset) : preset;
+  o.overrides = overrides;
+  o.env_overrides = env_overrides;
+  o.env = env;
+  o.seed = seed;
+  return o;
+}
+
 // The one check of a run's options (the CLI's flags and the library's callers alike).
 void CheckRunOptions(const RunOptions& options) {
   if (options.eval_episodes < 1) {

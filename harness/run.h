@@ -54,6 +54,13 @@ struct ResolvedRun {
   int64_t budget_steps = 0;
 };
 
+// The options `qwr run` gets for one cell of a sweep (sweeps::QwrRunCommand writes the same
+// flags): an empty preset is the algorithm's declared defaults, never the default preset of
+// `qwr run`. The rest of the options are the defaults.
+RunOptions CellRunOptions(const std::string& algo, const std::string& preset,
+                          const core::Overrides& overrides, const core::Overrides& env_overrides,
+                          const std::string& env, uint64_t seed);
+
 // The one check of a run's options: UsageError naming the flag for evaluation episodes below 1,
 // a stale-lease time that is not positive, an empty database path or a given budget below 1.
 // ResolveRun calls it; the CLI calls it after parsing its flags.

@@ -22,27 +22,13 @@ namespace {
 
 namespace fs = std::filesystem;
 
-harness::RunOptions CellOptions(const std::string& algo, const std::string& preset,
-                                const core::Overrides& overrides,
-                                const core::Overrides& env_overrides, const std::string& env,
-                                uint64_t seed) {
-  harness::RunOptions o;
-  o.algo = algo;
-  if (!preset.empty()) o.preset = preset;
-  o.overrides = overrides;
-  o.env_overrides = env_overrides;
-  o.env = env;
-  o.seed = seed;
-  return o;
-}
-
 TEST_CASE("The demo sweep's chain cells show the state-determines-action case") {
   const sweeps::Spec spec = sweeps::ParseSpecFile(QWR_SOURCE_DIR "/sweeps/quick.toml");
   const sweeps::Plan plan = sweeps::MakePlan(
       spec, [](const std::string& algo, const std::string& preset, const core::Overrides& o,
                const core::Overrides& eo, const std::string& env, uint64_t seed) {
         const harness::ResolvedRun r =
-            harness::ResolveRun(CellOptions(algo, preset, o, eo, env, seed));
+            harness::ResolveRun(harness::CellRunOptions(algo, preset, o, eo, env, seed));
         return sweeps::ResolvedCell{r.settings, r.run_id};
       });
   const qwr::testing::TempDir dir("degenerate_demo");
@@ -51,7 +37,7 @@ TEST_CASE("The demo sweep's chain cells show the state-determines-action case") 
   for (const sweeps::Cell& c : plan.cells) {
     if (c.env.rfind("Chain", 0) != 0) continue;
     harness::RunOptions o =
-        CellOptions(c.algo, c.preset, c.overrides, c.env_overrides, c.env, c.seed);
+        harness::CellRunOptions(c.algo, c.preset, c.overrides, c.env_overrides, c.env, c.seed);
     o.db_path = db;
     o.budget_steps = c.budget_steps;
     o.label = c.label;

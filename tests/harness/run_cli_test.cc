@@ -397,6 +397,27 @@ int DelayWithinIteration(core::Rng& rng, const std::string& db, const std::strin
 
 }  // namespace
 
+TEST_CASE("A sweep cell's options give an empty preset the declared defaults, a named one as is",
+          "[harness]") {
+  const core::Overrides set = {{"batch_size", "32"}};
+  const core::Overrides env_set = {};
+  const RunOptions plain = CellRunOptions("qwr", "", set, env_set, "Hopper", 7);
+  CHECK(plain.preset == core::kDefaultsPreset);
+  CHECK(plain.algo == "qwr");
+  CHECK(plain.env == "Hopper");
+  CHECK(plain.seed == 7);
+  CHECK(plain.overrides == set);
+  // the same run as `qwr run --preset defaults`
+  RunOptions by_hand;
+  by_hand.algo = "qwr";
+  by_hand.preset = std::string(core::kDefaultsPreset);
+  by_hand.overrides = set;
+  by_hand.env = "Hopper";
+  by_hand.seed = 7;
+  CHECK(ResolveRun(plain).run_id == ResolveRun(by_hand).run_id);
+  CHECK(CellRunOptions("qwr", "quick", set, env_set, "Hopper", 7).preset == "quick");
+}
+
 TEST_CASE("A run killed with SIGKILL keeps every committed iteration and resumes bit-identically",
           "[harness][cli][resume]") {
   TempDir dir;

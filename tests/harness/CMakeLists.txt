@@ -1,4 +1,5 @@
 qwr_test(harness_unit_tests SANITIZER SOURCES progress_test.cc verify_test.cc cost_test.cc checkpoint_test.cc
+         experiment_test.cc
          LIBS qwr_harness)
 # acceptance tests of `qwr run`: they spawn the real binary
 qwr_test(harness_tests SANITIZER SOURCES run_cli_test.cc LIBS qwr_harness qwr_db)

@@ -2,7 +2,8 @@
 add_subdirectory(nn)
 add_subdirectory(replay)
 
-add_library(qwr_algorithms registry.cc loop_settings.cc actor.cc random/random_agent.cc qwr/settings.cc
+add_library(qwr_algorithms registry.cc loop_settings.cc actor.cc weight_stats.cc
+                           random/random_agent.cc qwr/settings.cc
                            qwr/qwr_agent.cc awr/settings.cc awr/awr_agent.cc awr/table_policy.cc
                            torch_init.cc sac/settings.cc sac/sac_agent.cc
                            ppo/settings.cc ppo/ppo_agent.cc)

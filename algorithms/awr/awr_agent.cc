@@ -163,9 +163,8 @@ double AwrAgent::ActorStepOn(const replay::ReplayBuffer& buffer, std::span<const
   normalizer_.Batch(buffer, rows, actor_obs_);
   for (int i = 0; i < b; ++i) {
     for (int d = 0; d < actions_.rows(); ++d) actions_(d, i) = buffer.action(rows[i])[d];
-    // w = min(exp(adv / β), weight_clip); the loss is -mean(w log π(a|s)) on buffer actions
-    coeffs_(0, i) =
-        static_cast<float>(std::min(std::exp(normalized_advantages[i] / s_.beta), s_.weight_clip));
+    // w = min(exp(adv / β), w_max); the loss is -mean(w log π(a|s)) on buffer actions
+    coeffs_(0, i) = static_cast<float>(ClippedWeight(normalized_advantages[i], s_.beta, s_.w_max));
   }
   return actor_.Step(actor_obs_, actions_, /*n=*/1, coeffs_, actor_opt_, s_.action_bound_penalty);
 }
@@ -247,29 +246,24 @@ IterationStats AwrAgent::TrainXbpeng(const replay::ReplayBuffer& buffer, int64_t
 
   // actor: weighted maximum likelihood of the buffer actions
   if (table_) return TrainTable(buffer, critic_loss, critic_steps, mean_target, std, mean_v, count);
-  double actor_loss = 0, w_sum = 0, w_top = 0, clipped = 0;
+  double actor_loss = 0;
+  WeightTally tally;
   const int actor_steps = ScaledSteps(s_.actor_steps, new_samples);
   for (int step = 0; step < actor_steps; ++step) {
     core::ThrowIfStopRequested();
     SampleRows(buffer, step, /*horizon=*/1);
     for (int i = 0; i < b; ++i) {
       adv_[i] = advantages_[rows_[i]];
-      const double w = std::exp(adv_[i] / s_.beta);
-      w_sum += std::min(w, s_.weight_clip);
-      w_top = std::max(w_top, std::min(w, s_.weight_clip));
-      clipped += w > s_.weight_clip;
+      tally.Add(adv_[i], s_.beta, s_.w_max);
     }
     actor_loss += ActorStepOn(buffer, rows_, adv_);
   }
-  const double na = std::max(1, actor_steps) * double(b);
-  return {{"critic_loss", critic_loss / std::max(1, critic_steps)},
-          {"actor_loss", actor_loss / std::max(1, actor_steps)},
-          {"mean_q", mean_v / std::max(1.0, count)},
-          {"mean_target", mean_target},
-          {"advantage_std", std},
-          {"weight_mean", w_sum / na},
-          {"weight_max", w_top},
-          {"weight_clipped_fraction", clipped / na}};
+  IterationStats stats = {{"critic_loss", critic_loss / std::max(1, critic_steps)},
+                          {"actor_loss", actor_loss / std::max(1, actor_steps)},
+                          {"mean_q", mean_v / std::max(1.0, count)},
+                          {"mean_target", mean_target}};
+  tally.Over(std::max(1, actor_steps) * double(b), std).AppendTo(stats);
+  return stats;
 }
 
 void AwrAgent::SliceTargets(const replay::ReplayBuffer& buffer) {
@@ -338,7 +332,8 @@ IterationStats AwrAgent::TrainTrax(const replay::ReplayBuffer& buffer, int64_t n
 
   // actor: advantages = slice TD(λ) return − V(s), normalized per batch
   // (AdvantageBasedActorCriticAgent, actor_critic.py:462-513)
-  double actor_loss = 0, w_sum = 0, w_top = 0, clipped = 0, adv_std = 0;
+  double actor_loss = 0, adv_std = 0;
+  WeightTally tally;
   const int actor_steps = ScaledSteps(s_.actor_steps, new_samples);
   for (int step = 0; step < actor_steps; ++step) {
     core::ThrowIfStopRequested();
@@ -355,22 +350,17 @@ IterationStats AwrAgent::TrainTrax(const replay::ReplayBuffer& buffer, int64_t n
     adv_std += std;
     for (int i = 0; i < b; ++i) {
       adv_[i] = (adv_[i] - mean) / (std + 1e-5);
-      const double w = std::exp(adv_[i] / s_.beta);
-      w_sum += std::min(w, s_.weight_clip);
-      w_top = std::max(w_top, std::min(w, s_.weight_clip));
-      clipped += w > s_.weight_clip;
+      tally.Add(adv_[i], s_.beta, s_.w_max);
     }
     actor_loss += ActorStepOn(buffer, rows_, adv_);
   }
-  const double na = std::max(1, actor_steps) * double(b);
-  return {{"critic_loss", critic_loss / std::max(1, critic_steps)},
-          {"actor_loss", actor_loss / std::max(1, actor_steps)},
-          {"mean_q", mean_v},
-          {"mean_target", mean_target},
-          {"advantage_std", adv_std / std::max(1, actor_steps)},
-          {"weight_mean", w_sum / na},
-          {"weight_max", w_top},
-          {"weight_clipped_fraction", clipped / na}};
+  IterationStats stats = {{"critic_loss", critic_loss / std::max(1, critic_steps)},
+                          {"actor_loss", actor_loss / std::max(1, actor_steps)},
+                          {"mean_q", mean_v},
+                          {"mean_target", mean_target}};
+  tally.Over(std::max(1, actor_steps) * double(b), adv_std / std::max(1, actor_steps))
+      .AppendTo(stats);
+  return stats;
 }
 
 IterationStats AwrAgent::TrainTable(const replay::ReplayBuffer& buffer, double critic_loss,
@@ -379,12 +369,9 @@ IterationStats AwrAgent::TrainTable(const replay::ReplayBuffer& buffer, double c
   // the exact maximizer of the actor objective over every step row (table_policy.h), with the
   // weights of ActorStepOn
   std::vector<double> weights(buffer.size(), 0.0);
-  double w_sum = 0, w_top = 0, clipped = 0;
+  WeightTally tally;
   for (int64_t r = 0; r < buffer.size(); ++r) {
-    if (!buffer.has_action(r)) continue;
-    const double w = std::exp(advantages_[r] / s_.beta);
-    weights[r] = std::min(w, s_.weight_clip);
-    w_sum += weights[r], w_top = std::max(w_top, weights[r]), clipped += w > s_.weight_clip;
+    if (buffer.has_action(r)) weights[r] = tally.Add(advantages_[r], s_.beta, s_.w_max);
   }
   table_->Fit(buffer, weights, normalizer_);
   // -mean(w log π(a|s)) over the step rows at the fitted table
@@ -406,12 +393,9 @@ IterationStats AwrAgent::TrainTable(const replay::ReplayBuffer& buffer, double c
   IterationStats stats = {{"critic_loss", critic_loss / std::max(1, critic_steps)},
                           {"actor_loss", actor_loss / n},
                           {"mean_q", mean_v / n},
-                          {"mean_target", mean_target},
-                          {"advantage_std", std},
-                          {"weight_mean", w_sum / n},
-                          {"weight_max", w_top},
-                          {"weight_clipped_fraction", clipped / n},
-                          {"table_rows", static_cast<double>(table_->size())}};
+                          {"mean_target", mean_target}};
+  tally.Over(n, std).AppendTo(stats);
+  stats.emplace_back("table_rows", static_cast<double>(table_->size()));
   return stats;
 }
 

@@ -17,6 +17,7 @@
 #include "algorithms/nn/dense.h"
 #include "algorithms/nn/mlp.h"
 #include "algorithms/replay/shuffled_epochs.h"
+#include "algorithms/weight_stats.h"
 
 namespace qwr::algorithms::awr {
 

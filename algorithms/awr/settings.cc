@@ -49,7 +49,7 @@ const core::ParamSpec<AwrSettings>& AwrSpec() {
         .Double("gamma", &S::gamma, 0, 0.99999, "discount")
         .Double("td_lambda", &S::td_lambda, 0, 1, "lambda of the TD(lambda) returns")
         .Double("beta", &S::beta, 1e-6, 1e6, "temperature on normalized advantages")
-        .Double("weight_clip", &S::weight_clip, 0, 1e12, "clip of the advantage weights")
+        .Double("weight_clip", &S::w_max, 0, 1e12, "clip of the advantage weights")
         .Double("action_bound_penalty", &S::action_bound_penalty, 0, 1e6,
                 "weight of the penalty on Gaussian means outside the action bounds")
         .Double("value_head_init", &S::value_head_init, 0, 1e3,

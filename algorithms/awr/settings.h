@@ -44,7 +44,7 @@ struct AwrSettings {
   double gamma = 0.99;                    // discount
   double td_lambda = 0.95;                // lambda of the TD(lambda) returns
   double beta = 1.0;                      // temperature on normalized advantages
-  double weight_clip = 20;                // clip of the advantage weights
+  double w_max = 20;                      // clip of the advantage weights (key weight_clip)
   double action_bound_penalty = 10;       // weight of the penalty on Gaussian means outside the box
   double value_head_init = 0;             // value head U(±this); 0: Glorot-uniform (xbpeng)
   std::vector<int> hidden = {128, 64};    // hidden layers of the actor and critic

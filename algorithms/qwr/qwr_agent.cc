@@ -186,26 +186,17 @@ WeightStats ActorCoefficients(const Eigen::Ref<const Matf>& q, const Eigen::Ref<
   }
   const double count = double(b) * n;
   const double mean = sum / count;
-  WeightStats stats;
-  stats.advantage_std = std::sqrt(std::max(0.0, sq / count - mean * mean));
-  double w_sum = 0, clipped = 0;
+  const double advantage_std = std::sqrt(std::max(0.0, sq / count - mean * mean));
+  WeightTally tally;
   for (Eigen::Index c = 0; c < b * n; ++c) {
     double adv = coeffs(0, c);
     // trax normalizes advantages over the batch before the exponent
-    if (s.normalize_advantages) adv = (adv - mean) / (stats.advantage_std + 1e-5);
-    double w = std::exp(adv / s.beta);
-    if (w > s.w_max) {
-      w = s.w_max;
-      clipped += 1;
-    }
-    w_sum += w;
-    stats.weight_max = std::max(stats.weight_max, w);
+    if (s.normalize_advantages) adv = (adv - mean) / (advantage_std + 1e-5);
+    const double w = tally.Add(adv, s.beta, s.w_max);
     // E_{a~μ}: 1/n per sample, μ(a) per enumerated action
     coeffs(0, c) = static_cast<float>(w * mu(0, c));
   }
-  stats.weight_mean = w_sum / count;
-  stats.clipped_fraction = clipped / count;
-  return stats;
+  return tally.Over(count, advantage_std);
 }
 
 double QwrAgent::ActorStep(const replay::ReplayBuffer& buffer) {
@@ -216,17 +207,14 @@ double QwrAgent::ActorStep(const replay::ReplayBuffer& buffer) {
   actor_.SampleFromStored(buffer, actor_rows_, n, enumerate_, rng_, actor_actions_, actor_mu_);
   q_ = critic_eval_.Evaluate(actor_obs_, actor_actions_, n);
   q_ *= static_cast<float>(scale_);
-  const WeightStats w = ActorCoefficients(q_, actor_mu_, n, s_, coeffs_);
-  adv_std_ += w.advantage_std;
-  w_mean_ += w.weight_mean;
-  w_max_ = std::max(w_max_, w.weight_max);
-  clipped_ += w.clipped_fraction;
+  weight_sums_.Accumulate(ActorCoefficients(q_, actor_mu_, n, s_, coeffs_));
   return actor_.Step(actor_obs_, actor_actions_, n, coeffs_, actor_opt_);
 }
 
 IterationStats QwrAgent::Train(replay::ReplayBuffer& buffer, int iteration) {
   normalizer_.Update(buffer);
-  mean_q_ = mean_target_ = adv_std_ = w_mean_ = w_max_ = clipped_ = 0;
+  mean_q_ = mean_target_ = 0;
+  weight_sums_ = {};
   double critic_loss = 0, actor_loss = 0;
   for (int i = 0; i < s_.n_critic_steps; ++i) {
     core::ThrowIfStopRequested();
@@ -248,12 +236,9 @@ IterationStats QwrAgent::Train(replay::ReplayBuffer& buffer, int iteration) {
   IterationStats stats = {{"critic_loss", critic_loss / nc},
                           {"actor_loss", actor_loss / na},
                           {"mean_q", mean_q_ / nc},
-                          {"mean_target", mean_target_ / nc},
-                          {"advantage_std", adv_std_ / na},
-                          {"weight_mean", w_mean_ / na},
-                          {"weight_max", w_max_},
-                          {"weight_clipped_fraction", clipped_ / na},
-                          {"replay_steps", static_cast<double>(buffer.num_steps())}};
+                          {"mean_target", mean_target_ / nc}};
+  weight_sums_.MeanOver(na).AppendTo(stats);
+  stats.emplace_back("replay_steps", static_cast<double>(buffer.num_steps()));
   normalizer_.TakeStats(stats);
   AppendFitStats(stats, buffer, normalizer_, actor_);
   return stats;

@@ -12,14 +12,10 @@
 #include "algorithms/agent.h"
 #include "algorithms/nn/q_network.h"
 #include "algorithms/qwr/settings.h"
+#include "algorithms/weight_stats.h"
 #include "core/rng.h"
 
 namespace qwr::algorithms::qwr {
-
-// What the actor's weights looked like in one step.
-struct WeightStats {
-  double advantage_std = 0, weight_mean = 0, weight_max = 0, clipped_fraction = 0;
-};
 
 // The actor's coefficients c_ij = μ_ij · min(exp(adv_ij / β), w_max) for B states × n actions
 // (column i·n + j), from Q values in reward units; adv_ij = Q_ij − Σ_j μ_ij Q_ij, normalized
@@ -105,7 +101,8 @@ class QwrAgent : public Agent {
   std::vector<int64_t> cache_rows_;
   Matf cache_obs_, cache_actions_, cache_mu_;
   // per-iteration sums of the diagnostics
-  double mean_q_ = 0, mean_target_ = 0, adv_std_ = 0, w_mean_ = 0, w_max_ = 0, clipped_ = 0;
+  double mean_q_ = 0, mean_target_ = 0;
+  WeightStats weight_sums_;
 };
 
 }  // namespace qwr::algorithms::qwr

@@ -115,24 +115,22 @@ Optimizer Optimizer::Adam(nn::ParamList<float> params, double lr, double clip) {
   nn::AdamOptions options;
   options.learning_rate = lr;
   options.clip_norm = clip;
-  o.adam_ = std::make_unique<nn::Adam<float>>(std::move(params), options);
+  o.impl_ = std::make_unique<nn::Adam<float>>(std::move(params), options);
   return o;
 }
 
 Optimizer Optimizer::Sgd(nn::ParamList<float> params, double lr, double momentum, double clip) {
   Optimizer o;
-  o.sgd_ = std::make_unique<nn::Sgd<float>>(std::move(params), nn::SgdOptions{lr, momentum, clip});
+  o.impl_ = std::make_unique<nn::Sgd<float>>(std::move(params), nn::SgdOptions{lr, momentum, clip});
   return o;
 }
 
 void Optimizer::Save(core::Writer& out) const {
-  if (adam_) adam_->Save(out);
-  if (sgd_) sgd_->Save(out);
+  if (impl_) impl_->Save(out);
 }
 
 void Optimizer::Load(core::Reader& in) {
-  if (adam_) adam_->Load(in);
-  if (sgd_) sgd_->Load(in);
+  if (impl_) impl_->Load(in);
 }
 
 // --- Actor

@@ -61,18 +61,18 @@ class ObsNormalizer {
   mutable int64_t clipped_ = 0, seen_ = 0;
 };
 
-// Adam or SGD with momentum behind one interface.
+// The agents' choice of optimizer, made from their settings: Adam or SGD with momentum, owned
+// as an nn::Optimizer. Default-constructed it holds none (Save and Load then do nothing).
 class Optimizer {
  public:
   static Optimizer Adam(nn::ParamList<float> params, double lr, double clip);
   static Optimizer Sgd(nn::ParamList<float> params, double lr, double momentum, double clip);
-  double Step() { return adam_ ? adam_->Step() : sgd_->Step(); }
+  double Step() { return impl_->Step(); }
   void Save(core::Writer& out) const;
   void Load(core::Reader& in);
 
  private:
-  std::unique_ptr<nn::Adam<float>> adam_;
-  std::unique_ptr<nn::Sgd<float>> sgd_;
+  std::unique_ptr<nn::Optimizer<float>> impl_;
 };
 
 class Actor {

@@ -1,6 +1,6 @@
-// Optimizers over a network's flat list of parameter blocks, with optional global
-// gradient-norm clipping (trax's clip_grad_norm: if ‖g‖ > c, g ← g · c / ‖g‖, the norm taken over
-// all blocks together, in double).
+// Optimizers over a network's flat list of parameter blocks, Adam and SGD behind one interface
+// (Optimizer), with optional global gradient-norm clipping (trax's clip_grad_norm: if ‖g‖ > c,
+// g ← g · c / ‖g‖, the norm taken over all blocks together, in double).
 #ifndef QWR_ALGORITHMS_NN_OPTIMIZERS_H_
 #define QWR_ALGORITHMS_NN_OPTIMIZERS_H_
 
@@ -11,6 +11,20 @@
 #include "core/serialize.h"
 
 namespace qwr::nn {
+
+// An optimizer over a fixed list of parameter blocks: updates from their current gradients,
+// and its exact state for checkpoints (the options come from the constructor).
+template <typename T>
+class Optimizer {
+ public:
+  virtual ~Optimizer() = default;
+
+  // One update from the current gradients; returns the global gradient norm before clipping.
+  virtual double Step() = 0;
+
+  virtual void Save(core::Writer& out) const = 0;
+  virtual void Load(core::Reader& in) = 0;
+};
 
 // Adam as in trax (trax/optimizers/adam.py), with trax's default eps = 1e-5 added to the
 // bias-corrected sqrt(v):
@@ -27,20 +41,19 @@ struct AdamOptions {
 };
 
 template <typename T>
-class Adam {
+class Adam final : public Optimizer<T> {
  public:
   Adam(ParamList<T> params, AdamOptions options);
 
-  // One update from the current gradients; returns the global gradient norm before clipping.
-  double Step();
+  double Step() override;
 
   const AdamOptions& options() const { return options_; }
   void set_learning_rate(double lr) { options_.learning_rate = lr; }
   int64_t steps() const { return t_; }
 
-  // Exact state (step count, both moments); the options come from the constructor.
-  void Save(core::Writer& out) const;
-  void Load(core::Reader& in);
+  // exact state: the step count and both moments
+  void Save(core::Writer& out) const override;
+  void Load(core::Reader& in) override;
 
  private:
   ParamList<T> params_;
@@ -57,20 +70,19 @@ struct SgdOptions {
 };
 
 template <typename T>
-class Sgd {
+class Sgd final : public Optimizer<T> {
  public:
   Sgd(ParamList<T> params, SgdOptions options);
 
-  // One update; returns the global gradient norm before clipping.
-  double Step();
+  double Step() override;
 
   const SgdOptions& options() const { return options_; }
   void set_learning_rate(double lr) { options_.learning_rate = lr; }
   int64_t steps() const { return t_; }
 
-  // Exact state (step count, momentum buffers).
-  void Save(core::Writer& out) const;
-  void Load(core::Reader& in);
+  // exact state: the step count and the momentum buffers
+  void Save(core::Writer& out) const override;
+  void Load(core::Reader& in) override;
 
  private:
   ParamList<T> params_;

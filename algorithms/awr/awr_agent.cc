@@ -39,6 +39,13 @@ nn::ParamList<float> ValueNetwork::Params() {
   return params;
 }
 
+nn::ConstParamList<float> ValueNetwork::Params() const {
+  nn::ConstParamList<float> params;
+  body_.AppendParams(params);
+  head_.AppendParams(params);
+  return params;
+}
+
 // --- AwrAgent
 
 AwrAgent::AwrAgent(const AwrSettings& settings, const core::Spaces& spaces, uint64_t seed)

@@ -32,7 +32,7 @@ class ValueNetwork {
   const Matf& Forward(const Eigen::Ref<const Matf>& obs);
   void Backward(const Eigen::Ref<const Matf>& obs, const Eigen::Ref<const Matf>& dv);
   nn::ParamList<float> Params();
-  nn::ParamList<float> Params() const { return const_cast<ValueNetwork*>(this)->Params(); }
+  nn::ConstParamList<float> Params() const;
 
  private:
   nn::Body<float> body_;

@@ -107,6 +107,12 @@ void Conv2D<T>::AppendParams(ParamList<T>& out) {
   out.push_back(ViewOf<T>(b_, db_));
 }
 
+template <typename T>
+void Conv2D<T>::AppendParams(ConstParamList<T>& out) const {
+  out.push_back(ConstViewOf<T>(w_, dw_));
+  out.push_back(ConstViewOf<T>(b_, db_));
+}
+
 template class Conv2D<float>;
 template class Conv2D<double>;
 

@@ -41,6 +41,7 @@ class Conv2D {
 
   // Appends {W, b} to `out`.
   void AppendParams(ParamList<T>& out);
+  void AppendParams(ConstParamList<T>& out) const;
 
   Mat<T>& w() { return w_; }
   Vec<T>& b() { return b_; }

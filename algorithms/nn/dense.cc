@@ -79,6 +79,12 @@ void Dense<T>::AppendParams(ParamList<T>& out, bool include_bias) {
   if (include_bias) out.push_back(ViewOf<T>(b_, db_));
 }
 
+template <typename T>
+void Dense<T>::AppendParams(ConstParamList<T>& out, bool include_bias) const {
+  out.push_back(ConstViewOf<T>(w_, dw_));
+  if (include_bias) out.push_back(ConstViewOf<T>(b_, db_));
+}
+
 template void FillUniform<float>(Eigen::Ref<Mat<float>>, double, core::Rng&);
 template void FillUniform<double>(Eigen::Ref<Mat<double>>, double, core::Rng&);
 template class Dense<float>;

@@ -39,6 +39,7 @@ class Dense {
 
   // Appends {W, b} to `out`; with include_bias false only W (b then stays at its value).
   void AppendParams(ParamList<T>& out, bool include_bias = true);
+  void AppendParams(ConstParamList<T>& out, bool include_bias = true) const;
 
   Mat<T>& w() { return w_; }
   Vec<T>& b() { return b_; }

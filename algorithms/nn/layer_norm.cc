@@ -61,6 +61,12 @@ void LayerNorm<T>::AppendParams(ParamList<T>& out) {
   out.push_back(ViewOf<T>(bias_, dbias_));
 }
 
+template <typename T>
+void LayerNorm<T>::AppendParams(ConstParamList<T>& out) const {
+  out.push_back(ConstViewOf<T>(gain_, dgain_));
+  out.push_back(ConstViewOf<T>(bias_, dbias_));
+}
+
 template class LayerNorm<float>;
 template class LayerNorm<double>;
 

@@ -26,6 +26,7 @@ class LayerNorm {
 
   // Appends {gain, bias} to `out`.
   void AppendParams(ParamList<T>& out);
+  void AppendParams(ConstParamList<T>& out) const;
 
   Vec<T>& gain() { return gain_; }
   Vec<T>& bias() { return bias_; }

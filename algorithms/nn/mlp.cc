@@ -70,6 +70,11 @@ void Mlp<T>::AppendParams(ParamList<T>& out) {
   for (auto& d : dense_) d.AppendParams(out);
 }
 
+template <typename T>
+void Mlp<T>::AppendParams(ConstParamList<T>& out) const {
+  for (const auto& d : dense_) d.AppendParams(out);
+}
+
 BodySpec BodySpec::Mlp(int obs_size, std::vector<int> hidden) {
   return BodySpec{{obs_size}, {}, std::move(hidden), ActivationKind::kRelu};
 }
@@ -138,6 +143,12 @@ const Mat<T>& Body<T>::Backward(const ConstRef<T>& obs, const ConstRef<T>& dfeat
 template <typename T>
 void Body<T>::AppendParams(ParamList<T>& out) {
   for (auto& c : convs_) c.AppendParams(out);
+  mlp_.AppendParams(out);
+}
+
+template <typename T>
+void Body<T>::AppendParams(ConstParamList<T>& out) const {
+  for (const auto& c : convs_) c.AppendParams(out);
   mlp_.AppendParams(out);
 }
 

@@ -35,6 +35,7 @@ class Mlp {
   const Mat<T>& output() const;
 
   void AppendParams(ParamList<T>& out);
+  void AppendParams(ConstParamList<T>& out) const;
 
  private:
   bool Activated(int i) const { return i + 1 < num_layers() || activate_last_; }
@@ -83,6 +84,7 @@ class Body {
                          bool need_dx = false);
 
   void AppendParams(ParamList<T>& out);
+  void AppendParams(ConstParamList<T>& out) const;
 
  private:
   BodySpec spec_;

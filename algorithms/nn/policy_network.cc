@@ -39,18 +39,31 @@ void PolicyNetwork<T>::Backward(const ConstRef<T>& dout) {
 }
 
 template <typename T>
-ParamList<T> PolicyNetwork<T>::Params() {
-  ParamList<T> out;
-  body_.AppendParams(out);
-  head_.AppendParams(out, spec_.head_bias);
-  if (spec_.learned_log_std) out.push_back(ViewOf<T>(log_std_, dlog_std_));
+template <typename List, typename Self>
+List PolicyNetwork<T>::CollectParams(Self& self) {
+  List out;
+  self.body_.AppendParams(out);
+  self.head_.AppendParams(out, self.spec_.head_bias);
+  if (self.spec_.learned_log_std) {
+    out.push_back({self.log_std_.data(), self.dlog_std_.data(), self.log_std_.size()});
+  }
   return out;
+}
+
+template <typename T>
+ParamList<T> PolicyNetwork<T>::Params() {
+  return CollectParams<ParamList<T>>(*this);
+}
+
+template <typename T>
+ConstParamList<T> PolicyNetwork<T>::Params() const {
+  return CollectParams<ConstParamList<T>>(*this);
 }
 
 template <typename T>
 void PolicyNetwork<T>::Save(core::Writer& out) const {
   out.Tag("nn.policy");
-  SaveParams(out, const_cast<PolicyNetwork*>(this)->Params());
+  SaveParams(out, Params());
 }
 
 template <typename T>
@@ -61,12 +74,12 @@ void PolicyNetwork<T>::Load(core::Reader& in) {
 
 template <typename T>
 uint64_t PolicyNetwork<T>::ParameterHash() const {
-  return HashParams(const_cast<PolicyNetwork*>(this)->Params());
+  return HashParams(Params());
 }
 
 template <typename T>
 bool PolicyNetwork<T>::ParametersFinite() const {
-  return ParamsFinite(const_cast<PolicyNetwork*>(this)->Params());
+  return ParamsFinite(Params());
 }
 
 template class PolicyNetwork<float>;

@@ -45,12 +45,17 @@ class PolicyNetwork {
 
   // Body, head, then the log-std block if learned.
   ParamList<T> Params();
+  ConstParamList<T> Params() const;
   void Save(core::Writer& out) const;
   void Load(core::Reader& in);
   uint64_t ParameterHash() const;
   bool ParametersFinite() const;
 
  private:
+  // the blocks of Params() into a list of either kind (Self: this class, const or not)
+  template <typename List, typename Self>
+  static List CollectParams(Self& self);
+
   PolicySpec spec_;
   Body<T> body_;
   Dense<T> head_;

@@ -377,15 +377,26 @@ void QNetwork<T>::Backward(const ConstRef<T>& dq) {
 }
 
 template <typename T>
-ParamList<T> QNetwork<T>::Params() {
-  ParamList<T> out;
-  body_.AppendParams(out);
-  state_proj_.AppendParams(out);
-  embed_.AppendParams(out, /*include_bias=*/!spec_.discrete());
-  norm_.AppendParams(out);
-  hidden_.AppendParams(out);
-  head_.AppendParams(out);
+template <typename List, typename Self>
+List QNetwork<T>::CollectParams(Self& self) {
+  List out;
+  self.body_.AppendParams(out);
+  self.state_proj_.AppendParams(out);
+  self.embed_.AppendParams(out, /*include_bias=*/!self.spec_.discrete());
+  self.norm_.AppendParams(out);
+  self.hidden_.AppendParams(out);
+  self.head_.AppendParams(out);
   return out;
+}
+
+template <typename T>
+ParamList<T> QNetwork<T>::Params() {
+  return CollectParams<ParamList<T>>(*this);
+}
+
+template <typename T>
+ConstParamList<T> QNetwork<T>::Params() const {
+  return CollectParams<ConstParamList<T>>(*this);
 }
 
 template <typename T>
@@ -404,7 +415,7 @@ void QNetwork<T>::CopyParamsFrom(QNetwork& other) {
 template <typename T>
 void QNetwork<T>::Save(core::Writer& out) const {
   out.Tag("nn.qnetwork");
-  SaveParams(out, const_cast<QNetwork*>(this)->Params());
+  SaveParams(out, Params());
 }
 
 template <typename T>
@@ -416,12 +427,12 @@ void QNetwork<T>::Load(core::Reader& in) {
 
 template <typename T>
 uint64_t QNetwork<T>::ParameterHash() const {
-  return HashParams(const_cast<QNetwork*>(this)->Params());
+  return HashParams(Params());
 }
 
 template <typename T>
 bool QNetwork<T>::ParametersFinite() const {
-  return ParamsFinite(const_cast<QNetwork*>(this)->Params());
+  return ParamsFinite(Params());
 }
 
 template class QNetwork<float>;

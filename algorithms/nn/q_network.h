@@ -60,6 +60,7 @@ class QNetwork {
   // LayerNorm, hidden, head. Valid while this network lives (also after copy-assignment to
   // it, which keeps the buffers).
   ParamList<T> Params();
+  ConstParamList<T> Params() const;
   // bf16 evaluation (float networks, libxsmm build): the state projection and the hidden layer
   // multiply bf16-rounded weights and activations with fp32 accumulation; everything else,
   // and the parameters themselves, stay fp32. Only Evaluate is allowed on such a network (the
@@ -78,6 +79,9 @@ class QNetwork {
   bool ParametersFinite() const;
 
  private:
+  // the blocks of Params() into a list of either kind (Self: this class, const or not)
+  template <typename List, typename Self>
+  static List CollectParams(Self& self);
   const Mat<T>& Run(const ConstRef<T>& obs, const ConstRef<T>& actions, int n, bool training);
   // blocked evaluation: columns per block, and one workspace per GEMM thread
   static constexpr Eigen::Index kEvalBlock = 64;

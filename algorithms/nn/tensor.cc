@@ -13,21 +13,64 @@ void ConfigureEigenForReproducibility() {
   Eigen::setCpuCacheSizes(/*l1=*/32 * 1024, /*l2=*/256 * 1024, /*l3=*/2 * 1024 * 1024);
 }
 
-template <typename T>
-Eigen::Index ParamCount(const ParamList<T>& params) {
+namespace {
+
+// the bodies of the read-only utilities, for a list of either kind of view
+template <typename List>
+Eigen::Index CountOf(const List& params) {
   Eigen::Index n = 0;
   for (const auto& p : params) n += p.size;
   return n;
 }
 
-template <typename T>
-void SaveParams(core::Writer& out, const ParamList<T>& params) {
+template <typename T, typename List>
+void Save(core::Writer& out, const List& params) {
   out.Tag("nn.params");
   out.U64(sizeof(T));
   out.U64(params.size());
   for (const auto& p : params) {
     out.Array(std::span<const T>(p.value, static_cast<size_t>(p.size)));
   }
+}
+
+template <typename T, typename List>
+uint64_t HashOf(const List& params) {
+  core::Hasher h;
+  for (const auto& p : params) {
+    h.Add(static_cast<uint64_t>(p.size));
+    h.Add(std::string_view(reinterpret_cast<const char*>(p.value), p.size * sizeof(T)));
+  }
+  return h.Digest();
+}
+
+template <typename List>
+bool AllFinite(const List& params) {
+  for (const auto& p : params) {
+    if (!p.Value().allFinite()) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+template <typename T>
+Eigen::Index ParamCount(const ParamList<T>& params) {
+  return CountOf(params);
+}
+
+template <typename T>
+Eigen::Index ParamCount(const ConstParamList<T>& params) {
+  return CountOf(params);
+}
+
+template <typename T>
+void SaveParams(core::Writer& out, const ParamList<T>& params) {
+  Save<T>(out, params);
+}
+
+template <typename T>
+void SaveParams(core::Writer& out, const ConstParamList<T>& params) {
+  Save<T>(out, params);
 }
 
 template <typename T>
@@ -44,20 +87,22 @@ void LoadParams(core::Reader& in, const ParamList<T>& params) {
 
 template <typename T>
 uint64_t HashParams(const ParamList<T>& params) {
-  core::Hasher h;
-  for (const auto& p : params) {
-    h.Add(static_cast<uint64_t>(p.size));
-    h.Add(std::string_view(reinterpret_cast<const char*>(p.value), p.size * sizeof(T)));
-  }
-  return h.Digest();
+  return HashOf<T>(params);
+}
+
+template <typename T>
+uint64_t HashParams(const ConstParamList<T>& params) {
+  return HashOf<T>(params);
 }
 
 template <typename T>
 bool ParamsFinite(const ParamList<T>& params) {
-  for (const auto& p : params) {
-    if (!p.Value().allFinite()) return false;
-  }
-  return true;
+  return AllFinite(params);
+}
+
+template <typename T>
+bool ParamsFinite(const ConstParamList<T>& params) {
+  return AllFinite(params);
 }
 
 template <typename T>
@@ -83,10 +128,14 @@ void ZeroGrads(const ParamList<T>& params) {
 
 #define QWR_NN_INSTANTIATE(T)                                                 \
   template Eigen::Index ParamCount<T>(const ParamList<T>&);                   \
+  template Eigen::Index ParamCount<T>(const ConstParamList<T>&);              \
   template void SaveParams<T>(core::Writer&, const ParamList<T>&);            \
+  template void SaveParams<T>(core::Writer&, const ConstParamList<T>&);       \
   template void LoadParams<T>(core::Reader&, const ParamList<T>&);            \
   template uint64_t HashParams<T>(const ParamList<T>&);                       \
+  template uint64_t HashParams<T>(const ConstParamList<T>&);                  \
   template bool ParamsFinite<T>(const ParamList<T>&);                         \
+  template bool ParamsFinite<T>(const ConstParamList<T>&);                    \
   template void CopyParamValues<T>(const ParamList<T>&, const ParamList<T>&); \
   template double GradNorm<T>(const ParamList<T>&);                           \
   template void ZeroGrads<T>(const ParamList<T>&);

@@ -43,32 +43,59 @@ struct ParamView {
   Eigen::Map<Vec<T>> Grad() const { return Eigen::Map<Vec<T>>(grad, size); }
 };
 
+// A read-only view of one parameter block and its gradient, for code that only reads them.
+template <typename T>
+struct ConstParamView {
+  const T* value = nullptr;
+  const T* grad = nullptr;
+  Eigen::Index size = 0;
+
+  Eigen::Map<const Vec<T>> Value() const { return Eigen::Map<const Vec<T>>(value, size); }
+  Eigen::Map<const Vec<T>> Grad() const { return Eigen::Map<const Vec<T>>(grad, size); }
+};
+
 // The parameter blocks of a network, in a fixed order.
 template <typename T>
 using ParamList = std::vector<ParamView<T>>;
+template <typename T>
+using ConstParamList = std::vector<ConstParamView<T>>;
 
 // A view of parameter matrix `value` with gradient `grad` (same shape).
 template <typename T, typename M>
 ParamView<T> ViewOf(M& value, M& grad) {
   return ParamView<T>{value.data(), grad.data(), value.size()};
 }
+template <typename T, typename M>
+ConstParamView<T> ConstViewOf(const M& value, const M& grad) {
+  return ConstParamView<T>{value.data(), grad.data(), value.size()};
+}
+
+// ParamCount, SaveParams, HashParams and ParamsFinite only read: they take either kind of list.
 
 // Total number of scalars.
 template <typename T>
 Eigen::Index ParamCount(const ParamList<T>& params);
+template <typename T>
+Eigen::Index ParamCount(const ConstParamList<T>& params);
 
 // Writes every block's values (tagged, length-prefixed, raw bytes: bit-exact).
 template <typename T>
 void SaveParams(core::Writer& out, const ParamList<T>& params);
+template <typename T>
+void SaveParams(core::Writer& out, const ConstParamList<T>& params);
 // Reads what SaveParams wrote; block count and sizes must match (RuntimeError otherwise).
 template <typename T>
 void LoadParams(core::Reader& in, const ParamList<T>& params);
 // core::Hasher over the raw bytes of every block, in order.
 template <typename T>
 uint64_t HashParams(const ParamList<T>& params);
+template <typename T>
+uint64_t HashParams(const ConstParamList<T>& params);
 // false if any value is NaN or infinite.
 template <typename T>
 bool ParamsFinite(const ParamList<T>& params);
+template <typename T>
+bool ParamsFinite(const ConstParamList<T>& params);
 // Copies the values of `from` into `to` (same block sizes; used for target-network syncs).
 template <typename T>
 void CopyParamValues(const ParamList<T>& from, const ParamList<T>& to);

@@ -1,7 +1,12 @@
 // The conformance test every agent passes: same seed ⇒ bit-identical training, different
 // seed ⇒ different parameters, save → load ⇒ identical continuation, bad settings ⇒ UsageError;
-// an algorithm runs on the action spaces it declares and refuses the others.
+// an algorithm runs on the action spaces it declares and refuses the others. Every registered
+// algorithm has cases here; one without them fails by name.
+#include <algorithm>
 #include <catch2/catch.hpp>
+#include <map>
+#include <string>
+#include <vector>
 
 #include "common.h"
 #include "core/error.h"
@@ -16,8 +21,9 @@ struct Case {
   core::Overrides overrides;
 };
 
-// small but complete configurations: continuous and discrete actions, image observations
-std::vector<Case> Cases() {
+// small but complete configurations of each algorithm: continuous and discrete actions, image
+// observations
+std::map<std::string, std::vector<Case>> CasesByAlgo() {
   const core::Overrides qwr_small = QwrSmall(), awr_small = AwrSmall();
   core::Overrides awr_learned = awr_small;
   awr_learned.push_back({"learned_std", "true"});
@@ -50,19 +56,47 @@ std::vector<Case> Cases() {
                                      {"update_epochs", "2"},
                                      {"steps_per_iteration", "150"},
                                      {"hidden", "16,16"}};
-  return {{"qwr", "PointMass", qwr_small},
-          {"qwr", "ChainGrid", qwr_small},
-          {"qwr", "Breakout", qwr_small},
-          {"awr", "PointMass", awr_learned},
-          {"awr", "ChainContinuous", awr_fourier},
-          {"random", "Hopper", {}},
-          {"awr", "Hopper", awr_xbpeng},
-          {"awr", "PointMass", awr_trax},
-          {"qwr", "PointMass", qwr_loop},
-          {"awr", "ChainGrid", awr_table},
-          {"sac", "PointMass", sac_small},
-          {"ppo", "PointMass", ppo_small},
-          {"ppo", "Hopper", ppo_small}};
+  return {{"qwr",
+           {{"qwr", "PointMass", qwr_small},
+            {"qwr", "ChainGrid", qwr_small},
+            {"qwr", "Breakout", qwr_small},
+            {"qwr", "PointMass", qwr_loop}}},
+          {"awr",
+           {{"awr", "PointMass", awr_learned},
+            {"awr", "ChainContinuous", awr_fourier},
+            {"awr", "Hopper", awr_xbpeng},
+            {"awr", "PointMass", awr_trax},
+            {"awr", "ChainGrid", awr_table}}},
+          {"random", {{"random", "Hopper", {}}}},
+          {"sac", {{"sac", "PointMass", sac_small}}},
+          {"ppo", {{"ppo", "PointMass", ppo_small}, {"ppo", "Hopper", ppo_small}}}};
+}
+
+// the cases of every registered algorithm, in the registry's order
+std::vector<Case> Cases() {
+  const std::map<std::string, std::vector<Case>> by_algo = CasesByAlgo();
+  std::vector<Case> cases;
+  for (const std::string& algo : algorithms::AlgoNames()) {
+    const auto it = by_algo.find(algo);
+    if (it != by_algo.end()) cases.insert(cases.end(), it->second.begin(), it->second.end());
+  }
+  return cases;
+}
+
+TEST_CASE("Every registered algorithm has conformance cases, and every case a registered one") {
+  const std::map<std::string, std::vector<Case>> by_algo = CasesByAlgo();
+  const std::vector<std::string> names = algorithms::AlgoNames();
+  for (const std::string& algo : names) {
+    const auto it = by_algo.find(algo);
+    if (it == by_algo.end() || it->second.empty()) {
+      FAIL_CHECK("algorithm " << algo << " has no case in CasesByAlgo() of this file");
+    }
+  }
+  for (const auto& [algo, cases] : by_algo) {
+    INFO(algo);
+    CHECK(std::find(names.begin(), names.end(), algo) != names.end());
+    for (const Case& c : cases) CHECK(c.algo == algo);
+  }
 }
 
 struct Outcome {

@@ -48,6 +48,7 @@ void AddEnvs(CLI::App& app) {
   AddCommand(app, sub, [name] {
     if (!name->empty()) {
       // unknown names are refused with the nearest valid one
+      // built, not only looked up: describing one proves its model and data files are found
       const auto env = envs::MakeEnv(*name);
       const envs::EnvSpec& spec = env->spec();
       fmt::print("{} (suite {})\n  observation {}\n  actions {}\n  time limit {} steps\n",
@@ -69,8 +70,7 @@ void AddEnvs(CLI::App& app) {
     fmt::print("{:<16} {:<8} {:<14} {:<22} {}\n", "name", "suite", "observation", "actions",
                "time limit");
     for (const std::string& env_name : envs::EnvNames()) {
-      const auto env = envs::MakeEnv(env_name);
-      const envs::EnvSpec& spec = env->spec();
+      const envs::EnvSpec spec = envs::EnvInfo(env_name);
       fmt::print("{:<16} {:<8} {:<14} {:<22} {}\n", env_name, spec.suite, ShapeText(spec.obs_shape),
                  spec.action.ToString(), spec.time_limit);
     }

@@ -23,6 +23,7 @@ struct ActionSpace {
   // doubles per action: the box dimension, or 1 for a discrete index
   int size() const { return discrete() ? 1 : static_cast<int>(low.size()); }
   std::string ToString() const;  // "Box(3, [-1, 1])" or "Discrete(6)"
+  bool operator==(const ActionSpace&) const = default;
 };
 
 // What an agent is built for: observation shape (e.g. {11} or {C, 10, 10}) and action space.

@@ -24,6 +24,7 @@ struct EnvSpec {
   core::ActionSpace action;
   int time_limit = 1000;  // steps until truncation
   core::Spaces spaces() const { return {obs_shape, action}; }
+  bool operator==(const EnvSpec&) const = default;
 };
 
 struct StepResult {

@@ -25,6 +25,8 @@ struct Entry {
   std::function<std::vector<core::ParamInfo>()> describe;
   // canonical text of the non-default options (unprefixed keys), validated
   std::function<std::string(const core::Overrides&)> canonical;
+  // the spec of an instance, without building one (no MuJoCo model is loaded)
+  std::function<EnvSpec(const core::Overrides&)> info;
   std::function<std::unique_ptr<Env>(const core::Overrides&)> make;
 };
 
@@ -47,13 +49,15 @@ S ParseOptions(const std::string& env, const core::ParamSpec<S>& spec,
 template <typename T, typename S>
 Entry WithOptions(std::string name, core::ParamSpec<S> spec) {
   const auto shared = std::make_shared<const core::ParamSpec<S>>(std::move(spec));
-  return {name, [shared] { return shared->Describe(); },
-          [name, shared](const core::Overrides& o) {
-            return shared->Canonical(ParseOptions(name, *shared, o));
-          },
-          [name, shared](const core::Overrides& o) {
-            return std::unique_ptr<Env>(std::make_unique<T>(ParseOptions(name, *shared, o)));
-          }};
+  return {
+      name, [shared] { return shared->Describe(); },
+      [name, shared](const core::Overrides& o) {
+        return shared->Canonical(ParseOptions(name, *shared, o));
+      },
+      [name, shared](const core::Overrides& o) { return T::Spec(ParseOptions(name, *shared, o)); },
+      [name, shared](const core::Overrides& o) {
+        return std::unique_ptr<Env>(std::make_unique<T>(ParseOptions(name, *shared, o)));
+      }};
 }
 
 template <typename T>
@@ -79,6 +83,10 @@ Entry Plain(std::string name) {
           [refuse](const core::Overrides& o) {
             refuse(o);
             return std::string();
+          },
+          [refuse](const core::Overrides& o) {
+            refuse(o);
+            return T::Spec();
           },
           [refuse](const core::Overrides& o) {
             refuse(o);
@@ -145,6 +153,10 @@ core::Overrides EnvOptionsOf(const core::Overrides& settings) {
     }
   }
   return out;
+}
+
+EnvSpec EnvInfo(std::string_view name, const core::Overrides& options) {
+  return Find(name).info(options);
 }
 
 std::unique_ptr<Env> MakeEnv(std::string_view name, const core::Overrides& options) {

@@ -29,6 +29,10 @@ std::string EnvOptionsCanonical(std::string_view name, const core::Overrides& op
 // The environment options among canonical settings assignments, their prefix removed.
 core::Overrides EnvOptionsOf(const core::Overrides& settings);
 
+// The spec (suite, spaces, time limit) an environment built with `options` has, from the
+// registry alone: nothing is built and no model file is read. Errors as MakeEnv.
+EnvSpec EnvInfo(std::string_view name, const core::Overrides& options = {});
+
 // A new environment built with `options` (unprefixed keys); UsageError naming the nearest valid
 // name for an unknown one, and as EnvOptionsCanonical for bad options.
 std::unique_ptr<Env> MakeEnv(std::string_view name, const core::Overrides& options = {});

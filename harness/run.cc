@@ -145,14 +145,14 @@ void CheckRunOptions(const RunOptions& options) {
 
 ResolvedRun ResolveRun(const RunOptions& options) {
   CheckRunOptions(options);
-  const auto env = envs::MakeEnv(options.env, options.env_overrides);
-  algorithms::AlgoConfig config = algorithms::Resolve(options.algo, options.preset, options.env,
-                                                      env->spec().suite, options.overrides);
+  const envs::EnvSpec env = envs::EnvInfo(options.env, options.env_overrides);
+  algorithms::AlgoConfig config =
+      algorithms::Resolve(options.algo, options.preset, options.env, env.suite, options.overrides);
   // the env options not at their defaults, after the algorithm's: none leaves the text (and the
   // run id) what it was
   config.settings += envs::EnvOptionsCanonical(options.env, options.env_overrides);
   // refused before anything is stored
-  algorithms::CheckActionSpace(options.algo, options.env, env->spec().action);
+  algorithms::CheckActionSpace(options.algo, options.env, env.action);
   // a given budget is checked above; a preset's here
   const int64_t budget = options.budget_steps.value_or(config.default_budget);
   if (budget <= 0) {
@@ -165,7 +165,7 @@ ResolvedRun ResolveRun(const RunOptions& options) {
   r.algo = options.algo;
   r.preset = options.preset;
   r.env = options.env;
-  r.suite = env->spec().suite;
+  r.suite = env.suite;
   r.settings = config.settings;
   r.label = options.label.empty() ? options.algo + "-" + options.preset : options.label;
   r.seed = options.seed;

@@ -13,7 +13,9 @@ constexpr int kInitMoveInterval = 5;
 
 }  // namespace
 
-Asterix::Asterix(MinAtarOptions options) : MinAtarEnv("Asterix", 4, options) {}
+EnvSpec Asterix::Spec(const MinAtarOptions& options) { return MinAtarSpec("Asterix", 4, options); }
+
+Asterix::Asterix(MinAtarOptions options) : MinAtarEnv(Spec(options), options) {}
 
 void Asterix::GameReset() {
   state_ = State{};

@@ -19,7 +19,11 @@ void FillBricks(Breakout::State& s) {
 
 }  // namespace
 
-Breakout::Breakout(MinAtarOptions options) : MinAtarEnv("Breakout", 4, options) {}
+EnvSpec Breakout::Spec(const MinAtarOptions& options) {
+  return MinAtarSpec("Breakout", 4, options);
+}
+
+Breakout::Breakout(MinAtarOptions options) : MinAtarEnv(Spec(options), options) {}
 
 void Breakout::GameReset() {
   state_ = State{};

@@ -32,6 +32,8 @@ class Breakout : public MinAtarEnv {
   };
 
   explicit Breakout(MinAtarOptions options = {});
+  // the spec of an instance with `options`
+  static EnvSpec Spec(const MinAtarOptions& options);
 
   State& state() { return state_; }
   const State& state() const { return state_; }

@@ -13,7 +13,9 @@ constexpr int kTimeLimit = 2500;
 
 }  // namespace
 
-Freeway::Freeway(MinAtarOptions options) : MinAtarEnv("Freeway", 7, options) {}
+EnvSpec Freeway::Spec(const MinAtarOptions& options) { return MinAtarSpec("Freeway", 7, options); }
+
+Freeway::Freeway(MinAtarOptions options) : MinAtarEnv(Spec(options), options) {}
 
 void Freeway::RandomizeCars(bool initialize) {
   // eight speeds in 1..5, then eight directions (the original's draw order)

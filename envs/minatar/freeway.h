@@ -39,6 +39,8 @@ class Freeway : public MinAtarEnv {
   };
 
   explicit Freeway(MinAtarOptions options = {});
+  // the spec of an instance with `options`
+  static EnvSpec Spec(const MinAtarOptions& options);
 
   State& state() { return state_; }
   const State& state() const { return state_; }

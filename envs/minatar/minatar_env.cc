@@ -23,13 +23,16 @@ core::ParamSpec<MinAtarOptions> MinAtarOptionsSpec(const std::string& env) {
   return spec;
 }
 
-MinAtarEnv::MinAtarEnv(std::string name, int channels, MinAtarOptions options)
-    : Env(EnvSpec{std::move(name),
-                  "minatar",
-                  {channels, kMinAtarGrid, kMinAtarGrid},
-                  core::ActionSpace::Discrete(kMinAtarActions),
-                  options.time_limit}),
-      options_(options) {}
+EnvSpec MinAtarSpec(std::string name, int channels, const MinAtarOptions& options) {
+  return EnvSpec{std::move(name),
+                 "minatar",
+                 {channels, kMinAtarGrid, kMinAtarGrid},
+                 core::ActionSpace::Discrete(kMinAtarActions),
+                 options.time_limit};
+}
+
+MinAtarEnv::MinAtarEnv(EnvSpec spec, MinAtarOptions options)
+    : Env(std::move(spec)), options_(options) {}
 
 void MinAtarEnv::Redraw() {
   std::fill(obs_.begin(), obs_.end(), 0.0);

@@ -50,7 +50,8 @@ class MinAtarEnv : public Env {
   void Redraw();
 
  protected:
-  MinAtarEnv(std::string name, int channels, MinAtarOptions options);
+  // `spec` from MinAtarSpec
+  MinAtarEnv(EnvSpec spec, MinAtarOptions options);
 
   // Starts a new game; may draw from rng().
   virtual void GameReset() = 0;
@@ -78,6 +79,9 @@ class MinAtarEnv : public Env {
   core::Rng rng_;
   int last_action_ = 0;
 };
+
+// The spec of a MinAtar game: `channels` 10×10 grids, the six actions, the options' time limit.
+EnvSpec MinAtarSpec(std::string name, int channels, const MinAtarOptions& options);
 
 }  // namespace qwr::envs
 

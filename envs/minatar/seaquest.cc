@@ -37,7 +37,11 @@ bool OffGrid(int x) { return x < 0 || x > 9; }
 
 }  // namespace
 
-Seaquest::Seaquest(MinAtarOptions options) : MinAtarEnv("Seaquest", 10, options) {
+EnvSpec Seaquest::Spec(const MinAtarOptions& options) {
+  return MinAtarSpec("Seaquest", 10, options);
+}
+
+Seaquest::Seaquest(MinAtarOptions options) : MinAtarEnv(Spec(options), options) {
   state_.f_bullets.reserve(kReserve);
   state_.e_bullets.reserve(kReserve);
   state_.e_fish.reserve(kReserve);

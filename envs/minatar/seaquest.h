@@ -66,6 +66,8 @@ class Seaquest : public MinAtarEnv {
   };
 
   explicit Seaquest(MinAtarOptions options = {});
+  // the spec of an instance with `options`
+  static EnvSpec Spec(const MinAtarOptions& options);
 
   State& state() { return state_; }
   const State& state() const { return state_; }

@@ -51,7 +51,11 @@ void FillAliens(Map& m) {
 
 }  // namespace
 
-SpaceInvaders::SpaceInvaders(MinAtarOptions options) : MinAtarEnv("SpaceInvaders", 6, options) {}
+EnvSpec SpaceInvaders::Spec(const MinAtarOptions& options) {
+  return MinAtarSpec("SpaceInvaders", 6, options);
+}
+
+SpaceInvaders::SpaceInvaders(MinAtarOptions options) : MinAtarEnv(Spec(options), options) {}
 
 void SpaceInvaders::GameReset() {
   state_ = State{};

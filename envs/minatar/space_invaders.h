@@ -38,6 +38,8 @@ class SpaceInvaders : public MinAtarEnv {
   };
 
   explicit SpaceInvaders(MinAtarOptions options = {});
+  // the spec of an instance with `options`
+  static EnvSpec Spec(const MinAtarOptions& options);
 
   State& state() { return state_; }
   const State& state() const { return state_; }

@@ -22,6 +22,8 @@ namespace qwr::envs {
 class HalfCheetah : public MujocoEnv {
  public:
   explicit HalfCheetah(MujocoOptions options = kDefaultOptions);
+  // the spec of an instance with `options`, without loading the model
+  static EnvSpec Spec(const MujocoOptions& options);
 
   static constexpr double kForwardRewardWeight = 1.0;
   static constexpr double kCtrlCostWeight = 0.1;

@@ -4,16 +4,18 @@
 
 namespace qwr::envs {
 
+EnvSpec Hopper::Spec(const MujocoOptions& options) {
+  return EnvSpec{"Hopper",
+                 "mujoco",
+                 {11},
+                 core::ActionSpace::Box(std::vector<double>(3, -1.0), std::vector<double>(3, 1.0)),
+                 options.time_limit};
+}
+
 Hopper::Hopper(MujocoOptions options)
-    : MujocoEnv(
-          EnvSpec{"Hopper",
-                  "mujoco",
-                  {11},
-                  core::ActionSpace::Box(std::vector<double>(3, -1.0), std::vector<double>(3, 1.0)),
-                  options.time_limit},
-          MujocoConfig{"hopper.xml", /*frame_skip=*/4, options.reset_noise_scale,
-                       ResetNoise::kUniform,
-                       /*rne_post_constraint=*/false}) {}
+    : MujocoEnv(Spec(options), MujocoConfig{"hopper.xml", /*frame_skip=*/4,
+                                            options.reset_noise_scale, ResetNoise::kUniform,
+                                            /*rne_post_constraint=*/false}) {}
 
 bool Hopper::IsHealthy() const {
   const double z = data_->qpos[1];

@@ -21,6 +21,8 @@ namespace qwr::envs {
 class Hopper : public MujocoEnv {
  public:
   explicit Hopper(MujocoOptions options = kDefaultOptions);
+  // the spec of an instance with `options`, without loading the model
+  static EnvSpec Spec(const MujocoOptions& options);
 
   // Gym's is_healthy on the current simulator state.
   bool IsHealthy() const;

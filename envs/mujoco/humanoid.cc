@@ -6,13 +6,17 @@
 
 namespace qwr::envs {
 
+EnvSpec Humanoid::Spec(const MujocoOptions& options) {
+  return EnvSpec{
+      "Humanoid",
+      "mujoco",
+      {376},
+      core::ActionSpace::Box(std::vector<double>(17, -0.4), std::vector<double>(17, 0.4)),
+      options.time_limit};
+}
+
 Humanoid::Humanoid(MujocoOptions options)
-    : MujocoEnv(EnvSpec{"Humanoid",
-                        "mujoco",
-                        {376},
-                        core::ActionSpace::Box(std::vector<double>(17, -0.4),
-                                               std::vector<double>(17, 0.4)),
-                        options.time_limit},
+    : MujocoEnv(Spec(options),
                 MujocoConfig{"humanoid.xml", /*frame_skip=*/5, options.reset_noise_scale,
                              ResetNoise::kUniform, /*rne_post_constraint=*/true}) {
   for (int b = 0; b < model_->nbody; ++b) total_mass_ += model_->body_mass[b];

@@ -27,6 +27,8 @@ namespace qwr::envs {
 class Humanoid : public MujocoEnv {
  public:
   explicit Humanoid(MujocoOptions options = kDefaultOptions);
+  // the spec of an instance with `options`, without loading the model
+  static EnvSpec Spec(const MujocoOptions& options);
 
   // Gym's is_healthy on the current simulator state.
   bool IsHealthy() const;

@@ -4,16 +4,18 @@
 
 namespace qwr::envs {
 
+EnvSpec Walker2d::Spec(const MujocoOptions& options) {
+  return EnvSpec{"Walker2d",
+                 "mujoco",
+                 {17},
+                 core::ActionSpace::Box(std::vector<double>(6, -1.0), std::vector<double>(6, 1.0)),
+                 options.time_limit};
+}
+
 Walker2d::Walker2d(MujocoOptions options)
-    : MujocoEnv(
-          EnvSpec{"Walker2d",
-                  "mujoco",
-                  {17},
-                  core::ActionSpace::Box(std::vector<double>(6, -1.0), std::vector<double>(6, 1.0)),
-                  options.time_limit},
-          MujocoConfig{"walker2d.xml", /*frame_skip=*/4, options.reset_noise_scale,
-                       ResetNoise::kUniform,
-                       /*rne_post_constraint=*/false}) {}
+    : MujocoEnv(Spec(options), MujocoConfig{"walker2d.xml", /*frame_skip=*/4,
+                                            options.reset_noise_scale, ResetNoise::kUniform,
+                                            /*rne_post_constraint=*/false}) {}
 
 bool Walker2d::IsHealthy() const {
   const double z = data_->qpos[1];

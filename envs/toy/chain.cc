@@ -39,13 +39,13 @@ double Chain::UniformReturnFrom(int start_index, double gamma) {
   return ChainDp(start_index, /*optimal=*/false, gamma);
 }
 
+EnvSpec Chain::SpecOf(std::string name, bool observe_time) {
+  return EnvSpec{
+      std::move(name), "toy", {observe_time ? 2 : 1}, core::ActionSpace::Discrete(2), kHorizon};
+}
+
 Chain::Chain(std::string name, bool observe_time)
-    : Env(EnvSpec{std::move(name),
-                  "toy",
-                  {observe_time ? 2 : 1},
-                  core::ActionSpace::Discrete(2),
-                  kHorizon}),
-      observe_time_(observe_time) {}
+    : Env(SpecOf(std::move(name), observe_time)), observe_time_(observe_time) {}
 
 void Chain::Observe(int t) {
   obs_[0] = x();

@@ -49,6 +49,8 @@ class Chain : public Env {
 
  protected:
   Chain(std::string name, bool observe_time);
+  // the spec of a chain that observes (state, time) or the state alone
+  static EnvSpec SpecOf(std::string name, bool observe_time);
   // Sets index_ and offset_ for a new episode.
   virtual void DrawStart(uint64_t seed) = 0;
 
@@ -68,6 +70,7 @@ class Chain : public Env {
 class ChainContinuous : public Chain {
  public:
   ChainContinuous();
+  static EnvSpec Spec() { return SpecOf("ChainContinuous", /*observe_time=*/true); }
   // Expected returns over the start distribution (the mean over k0 = 0..5 of the *From values).
   static double OptimalReturn(double gamma = 1.0);
   static double UniformReturn(double gamma = 1.0);
@@ -80,6 +83,7 @@ class ChainContinuous : public Chain {
 class ChainGrid : public Chain {
  public:
   ChainGrid();
+  static EnvSpec Spec() { return SpecOf("ChainGrid", /*observe_time=*/false); }
   // expected returns over the start distribution (the mean over k0 = 0..19)
   static double OptimalReturn(double gamma = 1.0);
   static double UniformReturn(double gamma = 1.0);

@@ -8,9 +8,12 @@
 
 namespace qwr::envs {
 
-PointMass::PointMass()
-    : Env(EnvSpec{
-          "PointMass", "toy", {4}, core::ActionSpace::Box({-1.0, -1.0}, {1.0, 1.0}), kHorizon}) {}
+EnvSpec PointMass::Spec() {
+  return EnvSpec{
+      "PointMass", "toy", {4}, core::ActionSpace::Box({-1.0, -1.0}, {1.0, 1.0}), kHorizon};
+}
+
+PointMass::PointMass() : Env(Spec()) {}
 
 double PointMass::Integrate(State& state, std::array<double, 2> action) {
   for (int axis = 0; axis < 2; ++axis) {

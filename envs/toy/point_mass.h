@@ -34,6 +34,7 @@ class PointMass : public Env {
   using State = std::array<double, 4>;  // x, y, vx, vy
 
   PointMass();
+  static EnvSpec Spec();
 
   // One step of the dynamics from `state` with force `action` (clipped); returns the reward.
   static double Integrate(State& state, std::array<double, 2> action);

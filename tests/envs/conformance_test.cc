@@ -2,12 +2,14 @@
 // tests/envs/env_checks.h — spaces, finite observations over 2000 random steps, same seed ⇒
 // identical trajectory, different seed ⇒ different, SaveState/LoadState ⇒ identical
 // continuation across episode ends, stepping past an end throws, time limits truncate and never
-// terminate — and every MuJoCo one the physics checks below.
+// terminate, its static info (EnvInfo) is its built spec — and every MuJoCo one the physics
+// checks below.
 #include <mujoco/mujoco.h>
 
 #include <catch2/catch.hpp>
 #include <vector>
 
+#include "core/error.h"
 #include "envs/mujoco/mujoco_env.h"
 #include "envs/registry.h"
 #include "tests/envs/env_checks.h"
@@ -34,6 +36,23 @@ TEST_CASE("Every registered environment has consistent spaces and finite random 
     testing::CheckSpaces(Factory(name), name);
     testing::CheckFinite(Factory(name));
   }
+}
+
+TEST_CASE("Every registered environment's static info is the spec of a built instance") {
+  for (const std::string& name : EnvNames()) {
+    INFO(name);
+    CHECK(EnvInfo(name) == MakeEnv(name)->spec());
+    CHECK(EnvInfo(name).name == name);
+    // with a time limit of its options (the toy envs take none)
+    if (!DescribeEnvOptions(name).empty()) {
+      const core::Overrides shorter = {{"time_limit", "37"}};
+      CHECK(EnvInfo(name, shorter) == MakeEnv(name, shorter)->spec());
+      CHECK(EnvInfo(name, shorter).time_limit == 37);
+    }
+  }
+  CHECK_THROWS_AS(EnvInfo("Hoper"), core::UsageError);
+  CHECK_THROWS_AS(EnvInfo("Hopper", {{"time_limit", "0"}}), core::UsageError);
+  CHECK_THROWS_AS(EnvInfo("PointMass", {{"time_limit", "5"}}), core::UsageError);
 }
 
 TEST_CASE("Every registered environment is deterministic given its seeds") {

@@ -14,6 +14,12 @@
 //
 // A Store is one connection: not thread-safe, and not to be shared across fork(); every process
 // or thread opens its own Store on the same file.
+//
+// One class, implemented by job: store.cc (connection, open, schema checks, migrations,
+// transactions), store_runs.cc (runs, sweeps, leases, status, archives), store_rows.cc
+// (iterations, evaluations, statistics, episodes, the rows digest), store_merge.cc (shard merge),
+// store_csv.cc (CSV export); schema.h holds the tables and migrations, statement.h the prepared
+// statement every file queries through.
 #ifndef QWR_DB_STORE_H_
 #define QWR_DB_STORE_H_
 
@@ -27,6 +33,8 @@
 #include <string_view>
 #include <vector>
 
+#include "db/records.h"
+
 struct sqlite3;
 struct sqlite3_stmt;
 
@@ -39,147 +47,10 @@ inline constexpr int kSchemaVersion = 3;
 // The RowsDigest of a run with no stored rows.
 inline constexpr uint64_t kEmptyRowsDigest = 0x717772726f777331;  // "qwrrows1"
 
-// Life cycle of a run.
-enum class RunStatus { kPending, kRunning, kDone, kFailed, kDiverged, kInterrupted };
-
-// "pending", "running", "done", "failed", "diverged", "interrupted".
-std::string_view StatusName(RunStatus status);
-
-// The inverse of StatusName; throws core::RuntimeError on an unknown name.
-RunStatus ParseStatus(std::string_view name);
-
-// One row of `runs`. Times are unix seconds (0 = not set); wall and CPU seconds are totals over
-// every attempt of the run.
-struct RunRecord {
-  std::string run_id;    // deterministic, from core::RunId (the caller computes it)
-  std::string algo;      // e.g. "qwr"
-  std::string preset;    // e.g. "paper"
-  std::string label;     // free-form display label (may be empty)
-  std::string env;       // e.g. "Hopper"
-  std::string suite;     // e.g. "mujoco", "minatar", "toy"
-  uint64_t seed = 0;     // stored as the INTEGER with the same 64 bits
-  std::string settings;  // canonical resolved key=value text (ParamSpec::Canonical)
-  int64_t budget_steps = 0;
-  RunStatus status = RunStatus::kPending;
-  std::string message;     // why it failed / diverged / was interrupted
-  int64_t env_steps = 0;   // env steps done, as of the last recorded iteration
-  int64_t iterations = 0;  // iterations done, as of the last recorded iteration
-  std::string lease_host;  // empty when no process holds the run
-  int64_t lease_pid = 0;
-  double lease_heartbeat = 0;
-  std::string provenance;  // key=value lines (core::Provenance::Items) or JSON
-  double created = 0;
-  double started = 0;   // first time the status became running
-  double finished = 0;  // last time the status became done, failed or diverged
-  double wall_seconds = 0;
-  double cpu_seconds = 0;
-  std::string checkpoint_path;  // the latest checkpoint file (empty if none)
-  // the first sweep that planned it, if any (kept for older readers: membership of sweeps, with
-  // the label the run has in each, lives in `sweep_runs`, see Store::SweepMembers)
-  std::optional<std::string> sweep;
-};
-
-// One row of `sweep_runs`: a run belongs to a sweep, under the sweep's label for it. A run may
-// belong to several sweeps (a hand `qwr run` adopted by a sweep, two sweeps sharing a cell).
-struct SweepMember {
-  std::string sweep;
-  std::string run_id;
-  std::string label;
-};
-
-// One row of `archived_runs`: the run as it was stored when its rows were archived.
-struct ArchivedRun {
-  RunRecord run;        // lease fields are empty
-  std::string archive;  // names the attempt among the run's archives
-  double archived = 0;  // unix seconds
-};
-
-// One evaluation's result, as handed to RecordIteration.
-struct EvalSummary {
-  double mean_return = 0;
-  double std_return = 0;
-  int64_t episodes = 0;
-  double wall_seconds = 0;  // since the start of the run
-};
-
-// One row of `evals`.
-struct EvalRecord {
-  int64_t iteration = 0;
-  int64_t env_steps = 0;
-  double mean_return = 0;
-  double std_return = 0;
-  int64_t episodes = 0;
-  double wall_seconds = 0;
-};
-
-// A named scalar of one iteration (loss, entropy, ...).
-struct Stat {
-  std::string key;
-  double value = 0;
-};
-
-// One row of `iteration_stats`.
-struct StatRecord {
-  int64_t iteration = 0;
-  int64_t env_steps = 0;
-  std::string key;
-  double value = 0;
-};
-
-// A finished training episode, as handed to RecordIteration.
-struct EpisodeSummary {
-  int64_t episode = 0;    // index within the run (0, 1, 2, ... over all iterations)
-  int64_t env_steps = 0;  // run's env steps when the episode ended
-  double episode_return = 0;
-  int64_t length = 0;
-};
-
-// One row of `episodes`.
-struct EpisodeRecord {
-  int64_t iteration = 0;
-  int64_t episode = 0;
-  int64_t env_steps = 0;
-  double episode_return = 0;
-  int64_t length = 0;
-};
-
-// One row of `iterations`: the run's totals when an iteration was recorded.
-struct IterationRow {
-  int64_t iteration = 0;
-  int64_t env_steps = 0;
-  double wall_seconds = 0;
-  double cpu_seconds = 0;
-  double recorded = 0;  // unix seconds
-};
-
-// Everything one training iteration writes; RecordIteration stores it in one transaction.
-struct IterationRecord {
-  int64_t iteration = 0;    // 1-based: the number of iterations done after this one
-  int64_t env_steps = 0;    // the run's env steps after this iteration
-  double wall_seconds = 0;  // the run's total wall seconds so far
-  double cpu_seconds = 0;   // the run's total CPU seconds so far
-  std::optional<EvalSummary> eval;
-  std::vector<Stat> stats;
-  std::vector<EpisodeSummary> episodes;
-  std::string checkpoint_path;  // the checkpoint written after this iteration; empty = unchanged
-  // when set, the iteration is stored only while lease_host + lease_pid hold the run's lease;
-  // otherwise RecordIteration throws LeaseLost and stores nothing
-  std::string lease_host;
-  int64_t lease_pid = 0;
-};
-
 // RecordIteration found the run's lease held by another process: nothing was stored.
 class LeaseLost : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
-};
-
-// One row of `sweeps`.
-struct SweepRecord {
-  std::string name;
-  std::string file_path;
-  std::string spec;  // the sweep file's text
-  double created = 0;
 };
 
 // Which runs ListRuns returns; unset fields match everything. `sweep` matches the members of
@@ -209,6 +80,8 @@ struct StoreOptions {
   bool read_only = false;
 };
 
+struct RowTable;
+class Statement;
 class Transaction;
 
 // One connection to a qwr database.
@@ -394,23 +267,25 @@ class Store {
   static const std::vector<std::string>& TableNames();
 
  private:
+  friend class Statement;
   friend class Transaction;
-  class Stmt;
 
   Store(std::string path, StoreOptions options);
   void Exec(const std::string& sql);
-  Stmt Prepare(const std::string& sql);
+  // the cached prepared statement of `sql`, prepared on first use (db/statement.h)
+  Statement Prepare(const std::string& sql);
+  // Prepare, then `args` bound to ?1, ?2, ... in order (db/statement.h)
+  template <class... Args>
+  Statement Query(const std::string& sql, const Args&... args);
   [[noreturn]] void Fail(const std::string& what) const;
   void Migrate();
   void CheckReadable();
   void MergeOne(const std::string& shard, const std::string& alias);
   // folds the rows of iterations first..last into `digest` (RowsDigest)
   uint64_t FoldRows(uint64_t digest, const std::string& run_id, int64_t first, int64_t last);
-  RunRecord ReadRun(Stmt& stmt);
-  // a run's rows of evals, iteration_stats or episodes; with an archive, of its archived_ twin
-  std::vector<EvalRecord> ReadEvals(const std::string& run_id, const std::string* archive);
-  std::vector<StatRecord> ReadIterationStats(const std::string& run_id, const std::string* archive);
-  std::vector<EpisodeRecord> ReadEpisodes(const std::string& run_id, const std::string* archive);
+  // a run's rows of one per-iteration table (iterations, evals, iteration_stats, episodes) in
+  // primary-key order; with an archive, of its archived_ twin
+  Statement RowsOf(const RowTable& table, const std::string& run_id, const std::string* archive);
 
   std::string path_;
   StoreOptions options_;

@@ -99,21 +99,18 @@ struct StatRecord {
   double value = 0;
 };
 
-// A finished training episode, as handed to RecordIteration.
-struct EpisodeSummary {
-  int64_t episode = 0;    // index within the run (0, 1, 2, ... over all iterations)
-  int64_t env_steps = 0;  // run's env steps when the episode ended
-  double episode_return = 0;
-  int64_t length = 0;
-};
-
-// One row of `episodes`.
+// A training episode that ended: what the experiment loop reports for an iteration
+// (harness::IterationResult), what RecordIteration stores, and one row of `episodes` read back.
 struct EpisodeRecord {
-  int64_t iteration = 0;
-  int64_t episode = 0;
-  int64_t env_steps = 0;
-  double episode_return = 0;
+  int64_t episode = 0;        // index within the run (0, 1, 2, ... over all iterations)
+  int64_t env_steps = 0;      // the run's training env steps when the episode ended
+  double episode_return = 0;  // the `return` column
   int64_t length = 0;
+  // the iteration it ended in (1-based, as IterationRecord::iteration); RecordIteration stores
+  // every episode of a record under the record's iteration
+  int64_t iteration = 0;
+  // the time limit (the env's cap) ended it; not stored (false in rows read back)
+  bool truncated = false;
 };
 
 // One row of `iterations`: the run's totals when an iteration was recorded.
@@ -133,7 +130,7 @@ struct IterationRecord {
   double cpu_seconds = 0;   // the run's total CPU seconds so far
   std::optional<EvalSummary> eval;
   std::vector<Stat> stats;
-  std::vector<EpisodeSummary> episodes;
+  std::vector<EpisodeRecord> episodes;
   std::string checkpoint_path;  // the checkpoint written after this iteration; empty = unchanged
   // when set, the iteration is stored only while lease_host + lease_pid hold the run's lease;
   // otherwise RecordIteration throws LeaseLost and stores nothing

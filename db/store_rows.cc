@@ -28,7 +28,13 @@ EvalRecord ReadEval(Statement& s) {
 }
 StatRecord ReadStat(Statement& s) { return {s.Int(0), s.Int(1), s.Text(2), s.RealOrNan(3)}; }
 EpisodeRecord ReadEpisode(Statement& s) {
-  return {s.Int(0), s.Int(1), s.Int(2), s.RealOrNan(3), s.Int(4)};
+  EpisodeRecord e;
+  e.iteration = s.Int(0);
+  e.episode = s.Int(1);
+  e.env_steps = s.Int(2);
+  e.episode_return = s.RealOrNan(3);
+  e.length = s.Int(4);
+  return e;
 }
 
 }  // namespace
@@ -77,7 +83,8 @@ void Store::RecordIteration(const std::string& run_id, const IterationRecord& r)
         run_id, r.iteration, r.env_steps, stat.key, stat.value)
         .Run();
   }
-  for (const EpisodeSummary& e : r.episodes) {
+  // every episode under the record's iteration
+  for (const EpisodeRecord& e : r.episodes) {
     Query(
         "INSERT OR IGNORE INTO episodes (run_id, iteration, episode, env_steps, return, length) "
         "VALUES (?1, ?2, ?3, ?4, ?5, ?6)",

@@ -80,7 +80,7 @@ void WriteStaged(core::Writer& out, const Staged& staged) {
       out.F64(st.value);
     }
     out.U64(r.episodes.size());
-    for (const db::EpisodeSummary& e : r.episodes) {
+    for (const db::EpisodeRecord& e : r.episodes) {
       out.I64(e.episode);
       out.I64(e.env_steps);
       out.F64(e.episode_return);
@@ -118,7 +118,8 @@ Staged ReadStaged(core::Reader& in) {
     }
     const uint64_t n_episodes = in.U64();
     for (uint64_t k = 0; k < n_episodes; ++k) {
-      db::EpisodeSummary e;
+      db::EpisodeRecord e;
+      e.iteration = r.iteration;
       e.episode = in.I64();
       e.env_steps = in.I64();
       e.episode_return = in.F64();

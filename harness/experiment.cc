@@ -76,8 +76,8 @@ void Experiment::Collect(int steps, IterationResult& result) {
         agent_->Act(step.obs, algorithms::ActMode::kDeterministic, action_, dist_);
         buffer_.AddFinal(step.obs, dist_);
       }
-      result.episodes.push_back(
-          {episodes_done_++, episode_return_, episode_length_, env_steps_, step.truncated});
+      result.episodes.push_back({episodes_done_++, env_steps_, episode_return_, episode_length_,
+                                 iteration_ + 1, step.truncated});
       episode_open_ = false;
     }
     TrainOnCadence(result);
@@ -162,7 +162,7 @@ IterationResult Experiment::RunIteration() {
   result.env_steps = env_steps_;
   // how many of this iteration's training episodes the time limit (the env's cap) truncated
   int truncated = 0;
-  for (const EpisodeRecord& e : result.episodes) truncated += e.truncated;
+  for (const db::EpisodeRecord& e : result.episodes) truncated += e.truncated;
   result.stats.emplace_back("episodes_ended", static_cast<double>(result.episodes.size()));
   result.stats.emplace_back("episodes_truncated", static_cast<double>(truncated));
   result.stats.emplace_back("collected_steps", static_cast<double>(env_steps_ - steps_before));

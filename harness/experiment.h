@@ -13,6 +13,7 @@
 #include "algorithms/registry.h"
 #include "algorithms/replay/replay_buffer.h"
 #include "core/rng.h"
+#include "db/records.h"
 #include "envs/env.h"
 
 namespace qwr::harness {
@@ -22,14 +23,6 @@ struct ExperimentOptions {
   int64_t budget_steps = 100000;  // training env steps; evaluation steps do not count
   int eval_episodes = 10;         // deterministic-policy episodes after every iteration
   algorithms::LoopSettings loop;  // action clipping, collection mode, truncation handling
-};
-
-struct EpisodeRecord {
-  int64_t index = 0;  // 0, 1, 2, ... over the whole run
-  double ret = 0;
-  int length = 0;
-  int64_t end_env_steps = 0;  // training env steps when the episode ended
-  bool truncated = false;
 };
 
 struct EvalResult {
@@ -48,8 +41,8 @@ struct IterationResult {
   int iteration = 0;      // 0-based index of the iteration just finished
   int64_t env_steps = 0;  // training env steps after it
   EvalResult eval;
-  std::vector<EpisodeRecord> episodes;  // training episodes that ended in this iteration
-  algorithms::IterationStats stats;     // the agent's diagnostics plus time split
+  std::vector<db::EpisodeRecord> episodes;  // training episodes that ended in this iteration
+  algorithms::IterationStats stats;         // the agent's diagnostics plus time split
   double collect_seconds = 0, train_seconds = 0, eval_seconds = 0;
 };
 

@@ -164,9 +164,7 @@ void Training::RecordIteration(const IterationResult& result) {
   rec.eval =
       db::EvalSummary{result.eval.mean_return, result.eval.std_return, result.eval.episodes, wall};
   for (const auto& [key, value] : result.stats) rec.stats.push_back({key, value});
-  for (const auto& e : result.episodes) {
-    rec.episodes.push_back({e.index, e.end_env_steps, e.ret, e.length});
-  }
+  rec.episodes = result.episodes;
   rec.checkpoint_path = files_.written_to;
   rec.lease_host = lease_.host();
   rec.lease_pid = lease_.pid();
@@ -214,7 +212,7 @@ IterationLine Training::LineOf(const IterationResult& result) const {
   line.eval_return = last_eval_;
   if (!result.episodes.empty()) {
     double sum = 0;
-    for (const auto& e : result.episodes) sum += e.ret;
+    for (const auto& e : result.episodes) sum += e.episode_return;
     line.train_return = sum / static_cast<double>(result.episodes.size());
   }
   line.critic_loss = CriticLoss(result.stats);

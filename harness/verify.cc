@@ -145,14 +145,14 @@ struct StoredIterations {
     }
     for (size_t k = 0; k < stored.size(); ++k) {
       const db::EpisodeRecord& s = stored[k];
-      const EpisodeRecord& e = r.episodes[k];
-      if (s.episode != e.index || s.env_steps != e.end_env_steps || s.length != e.length ||
-          !Same(s.episode_return, e.ret)) {
+      const db::EpisodeRecord& e = r.episodes[k];
+      if (s.episode != e.episode || s.env_steps != e.env_steps || s.length != e.length ||
+          !Same(s.episode_return, e.episode_return)) {
         return fmt::format(
             "training episode {} stored (index {}, end {}, length {}, return {}), recomputed "
             "(index {}, end {}, length {}, return {})",
-            k, s.episode, s.env_steps, s.length, Bits(s.episode_return), e.index, e.end_env_steps,
-            e.length, Bits(e.ret));
+            k, s.episode, s.env_steps, s.length, Bits(s.episode_return), e.episode, e.env_steps,
+            e.length, Bits(e.episode_return));
       }
       ++out.episodes;
     }

@@ -71,7 +71,7 @@ Outcome Run(const Case& c) {
     const harness::IterationResult r = e->RunIteration();
     out.eval_bits.push_back(std::bit_cast<uint64_t>(r.eval.mean_return));
     double train = 0;
-    for (const harness::EpisodeRecord& episode : r.episodes) train += episode.ret;
+    for (const db::EpisodeRecord& episode : r.episodes) train += episode.episode_return;
     out.train_bits.push_back(std::bit_cast<uint64_t>(train));
   }
   out.hash = e->agent().ParameterHash();

@@ -35,10 +35,10 @@ TEST_CASE("An iteration collects exactly its steps, and the budget ends the expe
     CHECK(e->env_steps() == r.env_steps);
     CHECK(e->iteration() == i + 1);
     // ended training episodes: numbered on over the run, ending inside this iteration
-    for (const EpisodeRecord& ep : r.episodes) {
-      CHECK(ep.index == ended++);
-      CHECK(ep.end_env_steps > 150 * i);
-      CHECK(ep.end_env_steps <= r.env_steps);
+    for (const db::EpisodeRecord& ep : r.episodes) {
+      CHECK(ep.episode == ended++);
+      CHECK(ep.env_steps > 150 * i);
+      CHECK(ep.env_steps <= r.env_steps);
       CHECK(ep.length >= 1);
       CHECK(ep.length <= TimeLimit());
       CHECK(ep.truncated == (ep.length == TimeLimit()));
@@ -60,9 +60,9 @@ TEST_CASE("Collecting whole episodes ends every iteration at an episode's end") 
     const IterationResult r = e->RunIteration();
     CHECK(r.env_steps - before >= 150);
     REQUIRE_FALSE(r.episodes.empty());
-    CHECK(r.episodes.back().end_env_steps == r.env_steps);
+    CHECK(r.episodes.back().env_steps == r.env_steps);
     int64_t lengths = 0;
-    for (const EpisodeRecord& ep : r.episodes) lengths += ep.length;
+    for (const db::EpisodeRecord& ep : r.episodes) lengths += ep.length;
     // no episode is carried into the next iteration
     CHECK(lengths == r.env_steps - before);
     before = r.env_steps;
@@ -80,7 +80,7 @@ TEST_CASE("One seed gives one experiment, and another seed another") {
     CHECK(ra.eval.mean_return == rb.eval.mean_return);
     CHECK(ra.episodes.size() == rb.episodes.size());
     for (size_t k = 0; k < ra.episodes.size() && k < rb.episodes.size(); ++k) {
-      CHECK(ra.episodes[k].ret == rb.episodes[k].ret);
+      CHECK(ra.episodes[k].episode_return == rb.episodes[k].episode_return);
     }
     differs = differs || ra.eval.mean_return != rc.eval.mean_return;
   }

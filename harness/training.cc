@@ -112,8 +112,17 @@ int Training::Run() {
                  r_.run_id.c_str(), lost_why.c_str());
     return core::kExitInterrupted;
   }
-  if (!stop) return Finished();
-  SetOutcome(*stop);
+  try {
+    if (!stop) return Finished();
+    SetOutcome(*stop);
+  } catch (const std::exception& e) {
+    // the outcome could not be stored (a damaged database): never leave the run running; what
+    // failed the training, if anything, is the error to report
+    KeepStatusAfter(e.what());
+    if (!failure) throw;
+    std::fprintf(stderr, "run %s: cannot store its outcome: %s\n", r_.run_id.c_str(), e.what());
+    std::rethrow_exception(failure);
+  }
   if (failure) std::rethrow_exception(failure);
   std::fprintf(stderr, "%srun %s %s\n", stop->status == db::RunStatus::kDiverged ? "\n" : "",
                r_.run_id.c_str(), stop->message.c_str());
@@ -234,6 +243,28 @@ void Training::SetOutcome(const Stop& stop) {
                                  r_.budget_steps, stop.extension_why, r_.budget_steps));
   } else {
     store_.SetStatus(r_.run_id, stop.status, stop.message);
+  }
+}
+
+void Training::KeepStatusAfter(const std::string& what) {
+  try {
+    if (run_.was_done && start_.staging()) {
+      // a restart that has not caught up: the finished run's rows are still the stored ones
+      store_.SetStatus(r_.run_id, db::RunStatus::kDone,
+                       std::string("restart failed: ") + what + "; the stored results are kept");
+    } else if (run_.was_done && !options_.restart) {
+      store_.SetBudget(r_.run_id, run_.stored.budget_steps);
+      store_.SetStatus(r_.run_id, db::RunStatus::kDone,
+                       fmt::format("extension to {} env steps failed after training: {}; run "
+                                   "again with --steps {} to continue it",
+                                   r_.budget_steps, what, r_.budget_steps));
+    } else {
+      store_.SetStatus(r_.run_id, db::RunStatus::kFailed,
+                       std::string("failed storing the outcome: ") + what);
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "run %s: cannot store its status either: %s\n", r_.run_id.c_str(),
+                 e.what());
   }
 }
 

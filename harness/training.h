@@ -65,6 +65,11 @@ class Training {
   // the budget is reached
   int Finished();
 
+  // Best effort after storing the outcome failed (`what`): a finished run whose restart has not
+  // caught up stays done, an extension of a finished run is done again at its old budget, any
+  // other run is failed; none is left running without a lease.
+  void KeepStatusAfter(const std::string& what);
+
   db::Store& store_;
   const RunOptions& options_;
   const ResolvedRun& r_;

@@ -1413,6 +1413,71 @@ TEST_CASE("An extension that fails while training leaves the run done with its g
   CHECK(run->lease_host.empty());
 }
 
+// Runs `sql` on the database (a test's own connection).
+void ExecSql(const std::string& db, const std::string& sql) {
+  sqlite3* raw = nullptr;
+  REQUIRE(sqlite3_open(db.c_str(), &raw) == SQLITE_OK);
+  char* error = nullptr;
+  const int rc = sqlite3_exec(raw, sql.c_str(), nullptr, nullptr, &error);
+  INFO(sql << ": " << (error ? error : ""));
+  sqlite3_free(error);
+  sqlite3_close(raw);
+  REQUIRE(rc == SQLITE_OK);
+}
+
+// issue 26, item 7: the store fails after the training loop, at the status update to done (a
+// trigger of the test's stands for a damaged page); the failure is not left as a run running
+// without a lease
+TEST_CASE("A failure storing a finished run's status leaves it done at its old budget, or failed",
+          "[harness][cli][errors][issue26]") {
+  TempDir dir;
+  const std::string db = dir / "final.sqlite";
+  const std::string run_id = QwrRunId(/*seed=*/1);
+  REQUIRE(RunQwr(QwrArgs(db, 1000, /*seed=*/1), dir).exit_code == 0);
+  // only the trainer's own update to done: the run's budget is the new one then
+  auto inject = [&](const std::string& when) {
+    ExecSql(db,
+            "CREATE TRIGGER injected BEFORE UPDATE OF status ON runs WHEN NEW.status = 'done' "
+            "AND " +
+                when + " BEGIN SELECT RAISE(ABORT, 'injected failure'); END");
+  };
+  SECTION("an extension of a done run is done again at its old budget") {
+    inject("OLD.budget_steps = 2000");
+    const Outcome extended = RunQwr(QwrArgs(db, 2000, /*seed=*/1), dir);
+    INFO(extended.err);
+    CHECK(extended.exit_code == 1);
+    CHECK(extended.err.find("injected failure") != std::string::npos);
+    ExecSql(db, "DROP TRIGGER injected");
+    const auto run = ReadRun(db, run_id);
+    REQUIRE(run);
+    CHECK(run->status == db::RunStatus::kDone);
+    CHECK(run->budget_steps == 1000);
+    CHECK(run->lease_host.empty());
+    CHECK(run->message.find("extension to 2000 env steps failed") != std::string::npos);
+    CHECK(run->message.find("--steps 2000") != std::string::npos);
+    // the extension's iterations are kept: a rerun finds the run done at 2000 env steps
+    CHECK(run->iterations == 4);
+    CHECK(run->env_steps == 2000);
+    const Outcome again = RunQwr(Loud(QwrArgs(db, 2000, /*seed=*/1)), dir);
+    INFO(again.err);
+    CHECK(again.exit_code == 0);
+    CHECK(again.err.find("is done (2000 env steps); nothing to do") != std::string::npos);
+  }
+  SECTION("a new run is failed") {
+    const std::string other = QwrRunId(/*seed=*/2);
+    inject("OLD.run_id = '" + other + "'");
+    const Outcome fresh = RunQwr(QwrArgs(db, 1000, /*seed=*/2), dir);
+    INFO(fresh.err);
+    CHECK(fresh.exit_code == 1);
+    ExecSql(db, "DROP TRIGGER injected");
+    const auto run = ReadRun(db, other);
+    REQUIRE(run);
+    CHECK(run->status == db::RunStatus::kFailed);
+    CHECK(run->lease_host.empty());
+    CHECK(run->message.find("injected failure") != std::string::npos);
+  }
+}
+
 TEST_CASE("SIGHUP is an interruption: exit 75, status interrupted, lease released",
           "[harness][cli][signals][issue13]") {
   TempDir dir;

@@ -14,13 +14,14 @@
 #include <tuple>
 #include <vector>
 
+#include "app/commands.h"
 #include "core/error.h"
 #include "core/json.h"
 #include "core/serialize.h"
 #include "core/strings.h"
 #include "db/store.h"
 #include "envs/registry.h"
-#include "app/commands.h"
+#include "harness/run.h"
 
 namespace qwr::app {
 namespace {
@@ -229,7 +230,7 @@ int Merge(const std::vector<std::string>& shards, const std::string& into) {
           "cannot merge {} into itself: a shard must be another database than --into", shard));
     }
   }
-  db::Store::Open(into).Merge(shards);
+  harness::OpenToWrite(into).Merge(shards);
   fmt::print("merged {} shard(s) into {}\n", shards.size(), into);
   return 0;
 }

@@ -184,7 +184,7 @@ struct SweepFlags {
 // member of the sweep under the cell's label, however it was started (a hand `qwr run` of the
 // same settings and seed is the same run) and whether or not it is done.
 void RecordMembership(const SweepFlags& f, const sweeps::Plan& plan) {
-  db::Store store = db::Store::Open(f.db);
+  db::Store store = harness::OpenToWrite(f.db);
   db::Transaction tx(store);
   db::SweepRecord record;
   record.name = plan.name;
@@ -361,6 +361,7 @@ struct TaskFlags {
   int index = -1;
   std::string db;
   std::string checkpoint_dir;
+  bool quiet = false;
 };
 
 int RunTask(const TaskFlags& f) {
@@ -372,6 +373,7 @@ int RunTask(const TaskFlags& f) {
   o.budget_steps = cell.budget_steps;
   o.label = cell.label;
   o.sweep = plan.name;
+  o.quiet = f.quiet;
   // beside the manifest by default, so that a requeued task finds its checkpoint
   o.checkpoint_dir = f.checkpoint_dir.empty()
                          ? (fs::path(Absolute(f.manifest)).parent_path() / "checkpoints").string()
@@ -398,6 +400,7 @@ void AddTask(CLI::App& app) {
   sub->add_option("--db", f->db, "the task's own shard database")->required();
   sub->add_option("--checkpoint-dir", f->checkpoint_dir,
                   "checkpoint folder (default: checkpoints/ beside the manifest)");
+  sub->add_flag("--quiet", f->quiet, "no progress output (as qwr run --quiet)");
   AddCommand(app, sub, [f] { return RunTask(*f); });
 }
 

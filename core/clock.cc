@@ -88,6 +88,8 @@ double ParseDuration(const std::string& flag, const std::string& text) {
 
 std::string FormatDuration(double seconds) {
   if (!std::isfinite(seconds) || seconds < 0) return "?";
+  // beyond what a long holds in seconds (lround is undefined there): whole hours
+  if (seconds >= 1e15) return fmt::format("{:.0f}h", seconds / 3600);
   const long s = std::lround(seconds);
   if (s >= 3600) return fmt::format("{}h{:02}m", s / 3600, (s % 3600) / 60);
   if (s >= 60) return fmt::format("{}m{:02}s", s / 60, s % 60);

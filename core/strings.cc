@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdint>
 #include <cstdlib>
 
 #include "core/error.h"
@@ -59,18 +60,51 @@ void ThrowUnknown(std::string_view what, std::string_view name,
   throw UsageError(msg);
 }
 
+namespace {
+
+// The length of the UTF-8 sequence at the start of `text` if it encodes a C1 control (U+0080 to
+// U+009F: 8-bit CSI, OSC) or a bidirectional override, embedding, isolate or mark (U+061C,
+// U+200E, U+200F, U+202A to U+202E, U+2066 to U+2069, which reorder the text printed after
+// them), with its code point in `code`; 0 for anything else.
+size_t HiddenControl(std::string_view text, uint32_t& code) {
+  const auto byte = [&](size_t k) {
+    return k < text.size() ? static_cast<unsigned char>(text[k]) : 0u;
+  };
+  if (byte(0) == 0xc2 && byte(1) >= 0x80 && byte(1) <= 0x9f) {
+    code = byte(1);
+    return 2;
+  }
+  if (byte(0) == 0xd8 && byte(1) == 0x9c) {
+    code = 0x61c;
+    return 2;
+  }
+  if (byte(0) != 0xe2) return 0;
+  code = 0x2000 + ((byte(1) & 0x3f) << 6) + (byte(2) & 0x3f);
+  const bool mark = byte(1) == 0x80 && (byte(2) == 0x8e || byte(2) == 0x8f);
+  const bool embedding = byte(1) == 0x80 && byte(2) >= 0xaa && byte(2) <= 0xae;
+  const bool isolate = byte(1) == 0x81 && byte(2) >= 0xa6 && byte(2) <= 0xa9;
+  return mark || embedding || isolate ? 3 : 0;
+}
+
+}  // namespace
+
 std::string TerminalSafe(std::string_view text) {
   static constexpr char kHex[] = "0123456789abcdef";
   std::string out;
   out.reserve(text.size());
-  for (const char c : text) {
-    const auto u = static_cast<unsigned char>(c);
+  for (size_t i = 0; i < text.size(); ++i) {
+    const auto u = static_cast<unsigned char>(text[i]);
+    uint32_t code = 0;
     if (u < 0x20 || u == 0x7f) {
       out += "\\x";
       out += kHex[u >> 4];
       out += kHex[u & 15];
+    } else if (const size_t length = HiddenControl(text.substr(i), code); length > 0) {
+      out += "\\u";
+      for (int shift = 12; shift >= 0; shift -= 4) out += kHex[(code >> shift) & 15];
+      i += length - 1;
     } else {
-      out += c;
+      out += text[i];
     }
   }
   return out;

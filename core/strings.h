@@ -18,8 +18,10 @@ std::string Nearest(std::string_view name, const std::vector<std::string>& candi
 [[noreturn]] void ThrowUnknown(std::string_view what, std::string_view name,
                                const std::vector<std::string>& valid);
 
-// `text` with every control character (below 0x20, and 0x7f) written as \xHH, so that printing
-// it cannot move the cursor, recolour or retitle a terminal.
+// `text` with every control character (below 0x20, and 0x7f) written as \xHH, and every C1
+// control (U+0080 to U+009F) and bidirectional control (U+061C, U+200E, U+200F, U+202A to
+// U+202E, U+2066 to U+2069) as \uHHHH, so that printing it cannot move the cursor, recolour or
+// retitle a terminal, nor reorder the text shown after it.
 std::string TerminalSafe(std::string_view text);
 
 // `text` as a CSV cell a spreadsheet shows as text: one that starts with = + - @, tab or CR and is

@@ -11,6 +11,28 @@
 namespace qwr::harness {
 namespace {
 
+// Why a checkpoint of GEMM backend `stored` is not resumed under `current`: when only the thread
+// count differs, the --threads that resumes it; else the build it needs.
+std::string BackendMismatch(const std::string& stored, const std::string& current) {
+  constexpr std::string_view kThreads = " threads=";
+  const size_t s = stored.rfind(kThreads), c = current.rfind(kThreads);
+  if (s != std::string::npos && c != std::string::npos &&
+      stored.compare(0, s, current, 0, c) == 0) {
+    const std::string threads = stored.substr(s + kThreads.size());
+    return fmt::format(
+        "checkpoint computed with {} GEMM thread{} (backend '{}'), this run uses {} ('{}'); the "
+        "thread count is part of a run's numbers, so a run resumes only with its own: pass "
+        "--threads {} to `qwr run` to resume it (a sweep runs its cells with 1)",
+        threads, threads == "1" ? "" : "s", stored, current.substr(c + kThreads.size()), current,
+        threads);
+  }
+  return fmt::format(
+      "checkpoint computed with GEMM backend '{}', this binary uses '{}'; a run is resumed only "
+      "under the backend that started it: use a build with that backend (-DQWR_PORTABLE=ON is "
+      "Eigen) on a CPU with the same kernels",
+      stored, current);
+}
+
 // What follows the format in a checkpoint of format 4 to 6 (inside the checksummed payload), 3
 // or 2 (directly, without staged iterations; 2 also without the backend), read into `experiment`.
 CheckpointTotals ReadBody(core::Reader& in, const std::string& run_id, uint64_t format,
@@ -37,14 +59,8 @@ CheckpointTotals ReadBody(core::Reader& in, const std::string& run_id, uint64_t 
   // the same bits need the same matrix-product kernels: resume only under the backend (name,
   // version, kernel ISA, threads) that wrote the checkpoint
   const std::string backend = format == 2 ? std::string(kLegacyGemmBackend) : in.Str();
-  if (backend != nn::GemmBackendString()) {
-    in.Fail(
-        fmt::format("checkpoint computed with GEMM backend '{}', this binary uses '{}'; a "
-                    "run is resumed only under the backend that started it: use a build "
-                    "with that backend (-DQWR_PORTABLE=ON is Eigen) on a CPU with the same "
-                    "kernels",
-                    backend, nn::GemmBackendString()));
-  }
+  if (backend != nn::GemmBackendString())
+    in.Fail(BackendMismatch(backend, nn::GemmBackendString()));
   if (format >= 4) totals.staged = ReadStaged(in);
   if (format >= 6) {
     in.Tag("rows");

@@ -39,7 +39,8 @@ int64_t StepsPerIteration(const std::string& settings) {
 
 int64_t IterationsFor(const std::string& settings, int64_t budget) {
   const int64_t per = StepsPerIteration(settings);
-  return (budget + per - 1) / per;
+  // rounded up without budget + per - 1, which overflows for budgets near 2^63
+  return budget / per + (budget % per > 0 ? 1 : 0);
 }
 
 CostModel CostModel::FromDatabases(const std::vector<std::string>& paths, const std::string& host) {

@@ -1,9 +1,12 @@
 #include "harness/run.h"
 
 #include <fmt/format.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <optional>
 #include <utility>
@@ -75,7 +78,7 @@ std::string StartText(const ResolvedRun& r, const std::string& db_path,
       TerminalSafe(std::filesystem::absolute(db_path).lexically_normal().string()),
       TerminalSafe(checkpoint),
       core::FormatDuration(static_cast<double>(left) * cost.seconds_per_iteration), left,
-      left == 1 ? "" : "s", cost.seconds_per_iteration, cost.source);
+      left == 1 ? "" : "s", cost.seconds_per_iteration, TerminalSafe(cost.source));
 }
 
 // The start line, and where the run continues from.
@@ -89,7 +92,7 @@ std::string ContinueText(const RunOptions& options, const ResolvedRun& r, const 
     text += fmt::format(
         "  continuing the restart from iteration {} of {} (checkpoint {}); the stored results "
         "stay until it reaches {} env steps\n",
-        at, iterations, files.read_from, replace_at);
+        at, iterations, core::TerminalSafe(files.read_from), replace_at);
   } else if (start.staging()) {
     text += fmt::format(
         "  restarting from scratch; the stored results stay until it reaches {} env steps\n",
@@ -107,6 +110,29 @@ std::string ContinueText(const RunOptions& options, const ResolvedRun& r, const 
   return text;
 }
 
+// Why `path` cannot be written by this user, or "" when nothing says so.
+std::string ReadOnlyPlace(const std::string& path) {
+  const std::filesystem::path file = std::filesystem::absolute(path).lexically_normal();
+  const std::filesystem::path folder = file.parent_path();
+  std::string why, what;
+  if (std::filesystem::exists(file) && ::access(file.c_str(), W_OK) != 0) {
+    why = fmt::format("the file is read-only for this user ({})", std::strerror(errno));
+    what = "it";
+  }
+  if (::access(folder.c_str(), W_OK) != 0 && (errno == EACCES || errno == EROFS)) {
+    why += fmt::format(
+        "{}its folder {} is read-only for this user ({}), and SQLite writes a database's -wal and "
+        "-shm files beside it",
+        why.empty() ? "" : "; ", core::TerminalSafe(folder.string()), std::strerror(errno));
+    what += what.empty() ? "the folder" : " and its folder";
+  }
+  if (why.empty()) return "";
+  return fmt::format(
+      "{}: make {} writable, or use a database in a writable folder (the read-only commands qwr "
+      "db ls, qwr db show and qwr report read it where it is)",
+      why, what);
+}
+
 }  // namespace
 
 RunOptions CellRunOptions(const std::string& algo, const std::string& preset,
@@ -120,6 +146,17 @@ RunOptions CellRunOptions(const std::string& algo, const std::string& preset,
   o.env = env;
   o.seed = seed;
   return o;
+}
+
+db::Store OpenToWrite(const std::string& path) {
+  try {
+    return db::Store::Open(path);
+  } catch (const std::exception&) {
+    const std::string why = ReadOnlyPlace(path);
+    if (why.empty()) throw;
+    throw core::RuntimeError(
+        fmt::format("database {}: {}; nothing was written", core::TerminalSafe(path), why));
+  }
 }
 
 // The one check of a run's options (the CLI's flags and the library's callers alike).
@@ -185,7 +222,7 @@ int TrainRun(const RunOptions& options) {
     return core::kExitInterrupted;
   }
   // open the run and its lease
-  db::Store store = db::Store::Open(options.db_path);
+  db::Store store = OpenToWrite(options.db_path);
   std::optional<OpenedRun> run = internal::OpenRun(store, options, r);
   if (!run) return core::kExitOk;
   const internal::RunLease lease(store, options, r.run_id);

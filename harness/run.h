@@ -69,6 +69,11 @@ void CheckRunOptions(const RunOptions& options);
 // CheckRunOptions, then UsageError for unknown names and bad --set values.
 ResolvedRun ResolveRun(const RunOptions& options);
 
+// Opens the database a command writes (created when missing). When that fails where this user
+// cannot write (a read-only database file, or a folder that cannot hold its -wal and -shm files
+// or a new database), core::RuntimeError says which, instead of SQLite's error.
+db::Store OpenToWrite(const std::string& path);
+
 // Trains (or resumes, or extends) the run. Returns the exit code: 0 done, 3 diverged, 75
 // interrupted by SIGINT/SIGTERM/SIGHUP/SIGUSR1 or stopped because another trainer took the lease
 // over (resumable). Throws UsageError for bad input (also: stored results whose checkpoint is not

@@ -5,9 +5,11 @@
 
 #include <algorithm>
 #include <cctype>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <system_error>
 
 #include "core/error.h"
 #include "core/label.h"
@@ -348,6 +350,12 @@ Spec ParseSpec(std::string_view text, std::string_view source) {
 }
 
 Spec ParseSpecFile(const std::string& path) {
+  // a folder opens as an empty stream: say what it is, not that its text lacks a name
+  if (std::error_code ec; std::filesystem::is_directory(path, ec)) {
+    throw core::UsageError(
+        fmt::format("sweep file '{}' is a folder; pass a sweep's TOML file (e.g. sweeps/*.toml)",
+                    core::TerminalSafe(path)));
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw core::UsageError(fmt::format("cannot read sweep file '{}'", path));
   std::ostringstream text;

@@ -14,6 +14,9 @@ TEST_CASE("FormatDuration prints hours and minutes, minutes and seconds, or seco
   CHECK(FormatDuration(185) == "3m05s");
   CHECK(FormatDuration(60) == "1m00s");
   CHECK(FormatDuration(59.4) == "59s");
+  // issue 26, item 10: beyond a long's seconds (2^63 iterations of a minute), whole hours
+  CHECK(FormatDuration(3.6e20) == "100000000000000000h");
+  CHECK(FormatDuration(3.6e15) == "1000000000000h");
   CHECK(FormatDuration(0) == "0s");
   CHECK(FormatDuration(-1) == "?");
   CHECK(FormatDuration(NAN) == "?");

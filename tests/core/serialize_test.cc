@@ -61,6 +61,14 @@ TEST_CASE("Terminal-safe text shows control characters as \\xHH") {
                      "b") == "a\\x1b]0;x\\x07b");
   CHECK(TerminalSafe(std::string("\0\n\x7f", 3)) == "\\x00\\x0a\\x7f");
   CHECK(TerminalSafe("\xc3\xa9") == "\xc3\xa9");
+  // issue 26, item 10: C1 controls and bidirectional overrides, isolates and marks
+  CHECK(TerminalSafe("a\u202eb\u2066c\u2069d\u200fe\u061cf") ==
+        "a\\u202eb\\u2066c\\u2069d\\u200fe\\u061cf");
+  CHECK(TerminalSafe("x\u009b31m\u0085") == "x\\u009b31m\\u0085");
+  // other characters of the same lead bytes stay: an en dash, a section sign, an ellipsis, and
+  // a lead byte cut off at the end
+  CHECK(TerminalSafe("\u2013 \u00a7 \u2026") == "\u2013 \u00a7 \u2026");
+  CHECK(TerminalSafe("end\xe2\x80") == "end\xe2\x80");
 }
 
 TEST_CASE("CSV-safe text keeps numbers and defuses formulas") {

@@ -18,3 +18,10 @@ add_test(NAME "harness: env options are listed, validated, take effect and move 
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/env_options.sh $<TARGET_FILE:qwr>)
 set_tests_properties("harness: env options are listed, validated, take effect and move the run id only off their defaults"
                      PROPERTIES TIMEOUT 180 LABELS harness)
+
+# issue 26, item 10: the smaller bad-input cases (escaping, --threads, read-only folders, a folder
+# as the sweep file, seed -0, qwr task --quiet, the largest --steps)
+add_test(NAME "harness: bad input is refused or handled with a message that names the problem"
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/bad_input.sh $<TARGET_FILE:qwr>)
+set_tests_properties("harness: bad input is refused or handled with a message that names the problem"
+                     PROPERTIES TIMEOUT 180 LABELS harness)

@@ -3,6 +3,7 @@
 #include "harness/cost.h"
 
 #include <catch2/catch.hpp>
+#include <limits>
 
 #include "core/clock.h"
 #include "core/error.h"
@@ -30,6 +31,11 @@ TEST_CASE("iterations of a budget follow steps_per_iteration", "[cost]") {
   // AWR-Peng: 2048 steps per iteration, the last one short
   CHECK(IterationsFor("steps_per_iteration=2048\n", 100000) == 49);
   CHECK(IterationsFor("", 2500) == 3);
+  // issue 26, item 10: the largest budget --steps takes rounds up without overflowing
+  constexpr int64_t kMax = std::numeric_limits<int64_t>::max();
+  CHECK(IterationsFor("steps_per_iteration=500\n", kMax) == kMax / 500 + 1);
+  CHECK(IterationsFor("steps_per_iteration=1\n", kMax) == kMax);
+  CHECK(IterationsFor("", 3000) == 3);
 }
 
 TEST_CASE("the cost model: the recent measured mean, else the stated default", "[cost]") {

@@ -35,6 +35,7 @@ add_subdirectory(db)
 add_subdirectory(harness)
 add_subdirectory(sweeps)
 add_subdirectory(reports)
+add_subdirectory(render)
 add_subdirectory(app)
 include(cmake/Data.cmake)
 

@@ -422,6 +422,7 @@ void RegisterCommands(CLI::App& app) {
   AddSweepCommands(app);
   AddDbCommands(app);
   AddReportCommands(app);
+  AddVideoCommands(app);
 }
 
 }  // namespace qwr::app

@@ -52,6 +52,8 @@ void AddDbCommands(CLI::App& app);
 void AddSweepCommands(CLI::App& app);
 // qwr report (commands_report.cc)
 void AddReportCommands(CLI::App& app);
+// qwr video (commands_video.cc)
+void AddVideoCommands(CLI::App& app);
 
 }  // namespace qwr::app
 

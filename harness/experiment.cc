@@ -94,30 +94,42 @@ void Experiment::TrainOnCadence(IterationResult& result) {
   result.train_seconds += Seconds(t0);
 }
 
-EvalResult Experiment::Evaluate(int episodes) {
-  EvalResult out;
-  std::vector<double> returns;
-  int64_t total_length = 0;
+std::pair<double, int64_t> Experiment::EvalEpisode(int e, const EvalStepFn& on_step) {
   std::vector<double> action(action_.size());
   std::vector<float> dist(dist_.size());
   std::vector<double> clipped(action_.size());
   const core::ActionSpace& space = eval_env_->spec().action;
   // evaluation passes actions to the env as collection does (clipped or raw)
+  // the same evaluation starts after every iteration: episode e of stream "eval/e"
+  const uint64_t seed = core::Rng::Derive(options_.seed, "eval/" + std::to_string(e)).NextU64();
+  std::span<const double> obs = eval_env_->Reset(seed);
+  double ret = 0;
+  int64_t length = 0;
+  if (on_step) on_step(*eval_env_, 0, ret, false);
+  while (true) {
+    agent_->Act(obs, algorithms::ActMode::kDeterministic, action, dist);
+    const envs::StepResult step = eval_env_->Step(EnvAction(space, action, clipped));
+    ret += step.reward;
+    ++length;
+    obs = step.obs;
+    const bool done = step.terminated || step.truncated;
+    if (on_step) on_step(*eval_env_, static_cast<int>(length), ret, done);
+    if (done) break;
+  }
+  return {ret, length};
+}
+
+double Experiment::PlayEvalEpisode(int e, const EvalStepFn& on_step) {
+  return EvalEpisode(e, on_step).first;
+}
+
+EvalResult Experiment::Evaluate(int episodes) {
+  EvalResult out;
+  std::vector<double> returns;
+  int64_t total_length = 0;
   for (int e = 0; e < episodes; ++e) {
     core::ThrowIfStopRequested();
-    // the same evaluation starts after every iteration: episode e of stream "eval/e"
-    const uint64_t seed = core::Rng::Derive(options_.seed, "eval/" + std::to_string(e)).NextU64();
-    std::span<const double> obs = eval_env_->Reset(seed);
-    double ret = 0;
-    int64_t length = 0;
-    while (true) {
-      agent_->Act(obs, algorithms::ActMode::kDeterministic, action, dist);
-      const envs::StepResult step = eval_env_->Step(EnvAction(space, action, clipped));
-      ret += step.reward;
-      ++length;
-      obs = step.obs;
-      if (step.terminated || step.truncated) break;
-    }
+    const auto [ret, length] = EvalEpisode(e, {});
     returns.push_back(ret);
     total_length += length;
   }

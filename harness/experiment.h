@@ -5,7 +5,9 @@
 #define QWR_HARNESS_EXPERIMENT_H_
 
 #include <cstdint>
+#include <functional>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include "algorithms/agent.h"
@@ -57,6 +59,13 @@ class Experiment {
   IterationResult RunIteration();
   // The deterministic policy on the fixed evaluation episodes (no state changes).
   EvalResult Evaluate(int episodes);
+  // What PlayEvalEpisode shows after the reset and after every step: the evaluation env, the
+  // steps taken, the return so far and whether the episode has ended.
+  using EvalStepFn = std::function<void(const envs::Env& env, int step, double ret, bool done)>;
+  // Episode `e` of Evaluate's fixed evaluation episodes, played the same way, calling `on_step`
+  // with the evaluation env after its reset and after every step; returns its return (for
+  // videos of the policy: `qwr video`).
+  double PlayEvalEpisode(int e, const EvalStepFn& on_step);
 
   // Exact state: counters, the open episode, every Rng, the agent, the buffer, the env.
   void Save(core::Writer& out) const;
@@ -73,6 +82,8 @@ class Experiment {
   // the agent's TrainStep when the run's step count reaches its cadence
   void TrainOnCadence(IterationResult& result);
   void StartEpisode();
+  // one evaluation episode: {return, length}; `on_step` may be empty
+  std::pair<double, int64_t> EvalEpisode(int e, const EvalStepFn& on_step);
   // the action the env receives: the sampled one, or clipped to the box
   std::span<const double> EnvAction(const core::ActionSpace& space, std::span<const double> action,
                                     std::vector<double>& clipped) const;

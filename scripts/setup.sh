@@ -14,7 +14,7 @@ packages=(
   build-essential cmake ninja-build pkg-config git clang clang-format procps hostname ccache
   libeigen3-dev libmujoco-dev libqhull-dev libsqlite3-dev sqlite3 libfmt-dev catch2
   libbenchmark-dev libcli11-dev libtomlplusplus-dev python3 python3-numpy libxsmm-dev
-  libgl-dev libopengl-dev libglx-dev libclang-rt-dev universal-ctags
+  libgl-dev libopengl-dev libglx-dev libclang-rt-dev universal-ctags libwebp-dev libosmesa6-dev
 )
 # Node.js and npm for the copy-paste detector (below), unless the machine has its own npm
 if ! command -v npm > /dev/null; then packages+=(nodejs npm); fi

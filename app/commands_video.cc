@@ -37,6 +37,9 @@ constexpr int kVideoWidth = 480, kVideoHeight = 360;  // MuJoCo frames
 constexpr int kGridCell = 32;                         // MinAtar: 10 x 10 cells of 32 pixels
 constexpr int kMinFrameMs = 20;                       // browsers slow shorter frames down
 constexpr int kMinAtarStepMs = 100;
+// the text band on top of every frame: 5-pixel glyphs at scale 3 between two margins
+constexpr int kTextScale = 3, kTextMargin = 6;
+constexpr int kBandHeight = 5 * kTextScale + 2 * kTextMargin;
 
 // the flags of qwr video
 struct VideoFlags {
@@ -85,7 +88,9 @@ class EnvFrames {
       height_ = kVideoHeight;
     } else if (dynamic_cast<const envs::MinAtarEnv*>(&env) != nullptr) {
       frame_ms_ = kMinAtarStepMs;
-      width_ = height_ = envs::kMinAtarGrid * kGridCell;
+      // the text goes above the grid, not over its top row
+      width_ = envs::kMinAtarGrid * kGridCell;
+      height_ = kBandHeight + width_;
     } else {
       throw core::UsageError("qwr video renders MuJoCo and MinAtar envs; " + env.spec().name +
                              " (" + env.spec().suite + ") has no renderer");
@@ -101,7 +106,7 @@ class EnvFrames {
   render::Frame Draw(const envs::Env& env) const {
     if (renderer_) return renderer_->Render(dynamic_cast<const envs::MujocoEnv&>(env).data());
     const std::vector<int>& shape = env.spec().obs_shape;
-    return render::RenderGrid(env.obs(), shape[0], shape[1], shape[2], kGridCell);
+    return render::RenderGrid(env.obs(), shape[0], shape[1], shape[2], kGridCell, kBandHeight);
   }
 
  private:
@@ -111,12 +116,11 @@ class EnvFrames {
 
 // "ep 1/2  return 123.4  step 56" on a dark band at the top
 void DrawOverlay(render::Frame& frame, int episode, int episodes, double ret, int step) {
-  constexpr int kScale = 3, kMargin = 6;
   const std::string text = episodes > 1 ? fmt::format("ep {}/{}  return {:.1f}  step {}",
                                                       episode + 1, episodes, ret, step)
                                         : fmt::format("return {:.1f}  step {}", ret, step);
-  render::FillRect(frame, 0, 0, frame.width, 5 * kScale + 2 * kMargin, {0, 0, 0});
-  render::DrawText(frame, kMargin, kMargin, text, kScale, {255, 255, 255});
+  render::FillRect(frame, 0, 0, frame.width, kBandHeight, {0, 0, 0});
+  render::DrawText(frame, kTextMargin, kTextMargin, text, kTextScale, {255, 255, 255});
 }
 
 int RunVideo(const VideoFlags& flags) {

@@ -20,13 +20,14 @@ Rgb ChannelColour(int channel) {
   return kPalette[static_cast<size_t>(channel) % kPalette.size()];
 }
 
-Frame RenderGrid(std::span<const double> obs, int channels, int rows, int columns, int cell) {
-  Frame frame(columns * cell, rows * cell);
+Frame RenderGrid(std::span<const double> obs, int channels, int rows, int columns, int cell,
+                 int top) {
+  Frame frame(columns * cell, top + rows * cell);
   for (int c = 0; c < channels; ++c) {
     for (int r = 0; r < rows; ++r) {
       for (int x = 0; x < columns; ++x) {
         if (obs[(static_cast<size_t>(c) * rows + r) * columns + x] != 0) {
-          FillRect(frame, x * cell, r * cell, cell, cell, ChannelColour(c));
+          FillRect(frame, x * cell, top + r * cell, cell, cell, ChannelColour(c));
         }
       }
     }

@@ -13,8 +13,9 @@ namespace qwr::render {
 Rgb ChannelColour(int channel);
 
 // The frame of `obs`, a {channels, rows, columns} grid of 0/1 cells (row-major per channel),
-// each cell `cell` x `cell` pixels.
-Frame RenderGrid(std::span<const double> obs, int channels, int rows, int columns, int cell);
+// each cell `cell` x `cell` pixels, below a black band `top` pixels high (room for text).
+Frame RenderGrid(std::span<const double> obs, int channels, int rows, int columns, int cell,
+                 int top = 0);
 
 }  // namespace qwr::render
 

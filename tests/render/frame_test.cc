@@ -78,6 +78,10 @@ TEST_CASE("a MinAtar grid is drawn as coloured cells of the expected size") {
   }
   CHECK(empty < shape[1] * shape[2]);  // Breakout starts with bricks, a paddle and a ball
   CHECK(CountColour(frame, {0, 0, 0}) == empty * cell * cell);
+  // a band on top: the grid moves down by its height
+  const Frame banded = RenderGrid(env->obs(), shape[0], shape[1], shape[2], cell, 5);
+  CHECK(banded.height == 5 + shape[1] * cell);
+  CHECK(CountColour(banded, {0, 0, 0}) == empty * cell * cell + 5 * banded.width);
   for (int c = 0; c < shape[0]; ++c) {
     CHECK(CountColour(frame, ChannelColour(c)) == expected[c] * cell * cell);
   }

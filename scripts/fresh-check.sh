@@ -90,6 +90,13 @@ trap 'exit 130' INT TERM HUP
 
 tar -C "$root" -xf "$tarball"
 cp /etc/resolv.conf "$root/etc/resolv.conf"
+# the network's certificate authorities, like its resolver: the ones this host added to Debian's
+# store (an egress proxy's CA, without which npm cannot reach its registry from the root)
+if compgen -G "/usr/local/share/ca-certificates/*.crt" > /dev/null; then
+  mkdir -p "$root/usr/local/share/ca-certificates"
+  cp /usr/local/share/ca-certificates/*.crt "$root/usr/local/share/ca-certificates/"
+  chroot "$root" update-ca-certificates > /dev/null
+fi
 # the names a fresh Debian machine resolves locally (localhost for the Slurm test's daemons)
 if [ ! -s "$root/etc/hosts" ]; then
   printf '127.0.0.1\tlocalhost\n127.0.1.1\t%s\n::1\tlocalhost ip6-localhost ip6-loopback\n' \
@@ -126,6 +133,7 @@ mount_in shm /dev/shm -t tmpfs -o mode=1777
 in_root() {
   env -i HOME=/root USER=root LOGNAME=root SHELL=/bin/bash TERM=dumb LANG=C.UTF-8 \
     PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin \
+    ${NODE_EXTRA_CA_CERTS:+NODE_EXTRA_CA_CERTS="$NODE_EXTRA_CA_CERTS"} \
     CCACHE_DIR="/root/.cache/ccache-$2" \
     chroot "$root" /bin/bash -c "cd /root/qwr && $1" < /dev/null
 }

@@ -18,10 +18,10 @@
 #include <vector>
 
 #include "algorithms/qwr/theorem2.h"
+#include "app/commands.h"
 #include "core/error.h"
 #include "db/store.h"
 #include "envs/toy/chain.h"
-#include "app/commands.h"
 #include "reports/builder.h"
 #include "reports/load.h"
 

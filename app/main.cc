@@ -4,10 +4,10 @@
 #include <cstdio>
 #include <exception>
 
+#include "app/commands.h"
 #include "core/error.h"
 #include "core/interrupt.h"
 #include "core/provenance.h"
-#include "app/commands.h"
 
 int main(int argc, char** argv) {
   // before any work: a SIGINT/SIGTERM/SIGHUP from now on is an interruption (exit 75)

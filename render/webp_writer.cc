@@ -4,11 +4,10 @@
 #include <webp/encode.h>
 #include <webp/mux.h>
 
-#include <cstdio>
-#include <filesystem>
-#include <fstream>
+#include <string>
 
 #include "core/error.h"
+#include "core/serialize.h"
 
 namespace qwr::render {
 
@@ -56,8 +55,8 @@ void AnimatedWebp::Add(const Frame& frame, int duration_ms) {
   timestamp_ms_ += duration_ms;
 }
 
-void AnimatedWebp::Write(const std::string& path) {
-  if (frames_ == 0) throw core::RuntimeError("animated WebP " + path + ": no frames");
+std::string AnimatedWebp::Encode(const std::string& what) {
+  if (frames_ == 0) throw core::RuntimeError("animated WebP " + what + ": no frames");
   WebPData data;
   WebPDataInit(&data);
   if (!WebPAnimEncoderAdd(encoder_, nullptr, timestamp_ms_, nullptr) ||
@@ -65,20 +64,11 @@ void AnimatedWebp::Write(const std::string& path) {
     throw core::RuntimeError(std::string("libwebp: cannot assemble the animation: ") +
                              WebPAnimEncoderGetError(encoder_));
   }
-  const std::string temporary = path + ".tmp";
-  bool written = false;
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    out.write(reinterpret_cast<const char*>(data.bytes), static_cast<std::streamsize>(data.size));
-    written = static_cast<bool>(out);
-  }
+  std::string bytes(reinterpret_cast<const char*>(data.bytes), data.size);
   WebPDataClear(&data);
-  std::error_code error;
-  if (written) std::filesystem::rename(temporary, path, error);
-  if (!written || error) {
-    std::filesystem::remove(temporary, error);
-    throw core::RuntimeError("cannot write " + path);
-  }
+  return bytes;
 }
+
+void AnimatedWebp::Write(const std::string& path) { core::WriteFileAtomic(path, Encode(path)); }
 
 }  // namespace qwr::render

@@ -23,8 +23,11 @@ class AnimatedWebp {
   // refuses it or its size differs.
   void Add(const Frame& frame, int duration_ms);
   int frames() const { return frames_; }
-  // Assembles the animation and writes it to `path` (atomically: a temporary file renamed);
-  // core::RuntimeError if there is no frame or the file cannot be written.
+  // Assembles the animation and returns the bytes of its file; core::RuntimeError (naming
+  // `what`) if there is no frame. The last call: no frame may be added after it.
+  std::string Encode(const std::string& what = "");
+  // Encode, written to `path` (atomically: a temporary file renamed); core::RuntimeError if
+  // there is no frame or the file cannot be written.
   void Write(const std::string& path);
 
  private:

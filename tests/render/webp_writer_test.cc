@@ -1,55 +1,24 @@
 // Animated WebP files (render/webp_writer.h), read back with libwebp's own demuxer and decoder.
 #include "render/webp_writer.h"
 
-#include <webp/demux.h>
-
 #include <catch2/catch.hpp>
 #include <cstdint>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "core/error.h"
+#include "core/serialize.h"
+#include "tests/render/webp_decode.h"
 #include "tests/temp_dir.h"
 
 namespace qwr::render {
 namespace {
 
-struct Decoded {
-  int width = 0, height = 0, frames = 0, loops = -1;
-  std::vector<int> timestamps;
-  std::vector<std::vector<uint8_t>> rgba;
-};
-
-Decoded Decode(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), {});
-  const WebPData data = {bytes.data(), bytes.size()};
-  WebPAnimDecoderOptions options;
-  REQUIRE(WebPAnimDecoderOptionsInit(&options));
-  options.color_mode = MODE_RGBA;
-  WebPAnimDecoder* decoder = WebPAnimDecoderNew(&data, &options);
-  REQUIRE(decoder != nullptr);
-  WebPAnimInfo info;
-  REQUIRE(WebPAnimDecoderGetInfo(decoder, &info));
-  Decoded out;
-  out.width = static_cast<int>(info.canvas_width);
-  out.height = static_cast<int>(info.canvas_height);
-  out.frames = static_cast<int>(info.frame_count);
-  out.loops = static_cast<int>(info.loop_count);
-  while (WebPAnimDecoderHasMoreFrames(decoder)) {
-    uint8_t* pixels = nullptr;
-    int timestamp = 0;
-    REQUIRE(WebPAnimDecoderGetNext(decoder, &pixels, &timestamp));
-    out.timestamps.push_back(timestamp);
-    out.rgba.emplace_back(pixels, pixels + 4 * out.width * out.height);
-  }
-  WebPAnimDecoderDelete(decoder);
-  return out;
-}
+using testing::Decode;
+using testing::Decoded;
 
 TEST_CASE("an animated WebP decodes with its frame count, size, timing and colours") {
   testing::TempDir dir("webp");
@@ -73,6 +42,22 @@ TEST_CASE("an animated WebP decodes with its frame count, size, timing and colou
     CHECK(std::abs(centre[1] - colours[f].g) < 12);
     CHECK(std::abs(centre[2] - colours[f].b) < 12);
   }
+}
+
+TEST_CASE("an animated WebP encoded in memory is the file Write writes") {
+  testing::TempDir dir("webp");
+  auto clip = [] {
+    auto webp = std::make_unique<AnimatedWebp>(20, 10);
+    webp->Add(Frame(20, 10, {10, 200, 10}), 40);
+    webp->Add(Frame(20, 10, {200, 10, 10}), 40);
+    return webp;
+  };
+  const std::string bytes = clip()->Encode();
+  const std::string path = dir / "clip.webp";
+  clip()->Write(path);
+  CHECK(bytes == core::ReadFile(path));
+  CHECK(Decode(path).frames == 2);
+  CHECK_THROWS_AS(AnimatedWebp(20, 10).Encode(), core::RuntimeError);
 }
 
 TEST_CASE("an animated WebP refuses a frame of another size, and an empty one is not written") {

@@ -24,6 +24,7 @@
 #include "harness/checkpoint.h"
 #include "harness/cost.h"
 #include "harness/experiment.h"
+#include "harness/restore.h"
 #include "harness/run_lease.h"
 #include "harness/run_start.h"
 #include "harness/status.h"
@@ -276,18 +277,8 @@ Reevaluation EvaluateRun(const std::string& db_path, const std::string& run_id, 
   existing.read_only = true;
   db::Store store = db::Store::Open(db_path, existing);
   const std::optional<db::RunRecord> run = store.GetRun(store.FindRunId(run_id));
-  const std::string& id = run->run_id;
-  if (run->checkpoint_path.empty() || !std::filesystem::exists(run->checkpoint_path)) {
-    throw core::RuntimeError("run " + id + " has no checkpoint to evaluate" +
-                             (run->checkpoint_path.empty()
-                                  ? std::string()
-                                  : " (expected at " + run->checkpoint_path + ")"));
-  }
-  const algorithms::AlgoConfig config{run->algo,  run->preset,   run->env,
-                                      run->suite, run->settings, 0};
-  auto experiment = BuildExperiment(config, run->seed, run->budget_steps, episodes);
-  ReadCheckpoint(run->checkpoint_path, id, core::CurrentResultsVersions(run->algo, run->suite),
-                 *experiment);
+  const std::unique_ptr<Experiment> experiment =
+      RestoreRun(*run, StoredCheckpoint(*run), episodes, /*use=*/"evaluate");
   const EvalResult eval = experiment->Evaluate(episodes);
   return {*run, experiment->env_steps(), eval.mean_return, eval.std_return, eval.episodes};
 }

@@ -1181,6 +1181,15 @@ TEST_CASE("qwr eval of a finished run prints the mean return of its last evaluat
   const Outcome missing = RunQwr({"eval", "nosuchrun", "--db", db}, dir);
   CHECK(missing.exit_code == 2);
   CHECK(missing.err.find("nosuchrun") != std::string::npos);
+
+  // its checkpoint gone (harness::RestoreRun, shared with qwr video and qwr report --videos)
+  const std::string checkpoint = db::Store::Open(db).GetRun(run_id)->checkpoint_path;
+  REQUIRE(std::filesystem::exists(checkpoint));
+  std::filesystem::rename(checkpoint, checkpoint + ".moved");
+  const Outcome gone = RunQwr({"eval", run_id, "--db", db}, dir);
+  CHECK(gone.exit_code == 1);
+  CHECK(gone.err.find("run " + run_id + " has no checkpoint to evaluate (expected at " +
+                      checkpoint + ")") != std::string::npos);
 }
 
 // ---- issue 13: nothing stored is ever lost, nothing false is ever stored ----

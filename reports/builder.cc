@@ -282,6 +282,7 @@ ReportSummary Build(ReportContext& ctx) {
   FinalScores(ctx);
   Runtime(ctx);
   Curves(ctx);
+  if (ctx.data.videos) VideosSection(ctx);
   Aggregates(ctx);
   DegenerateSection(ctx);
   Provenance(ctx);

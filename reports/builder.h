@@ -33,6 +33,12 @@
 //     kCloneAgreement) and for not exceeding behaviour_label; a closing paragraph contrasts the two
 //     kinds of chain. The verdict of reports/degenerate_section.h (degenerate_verdict.csv) and the
 //     Theorem 2 check (theorem2_kl.csv) come first.
+//   - Videos (only when ReportData::videos is set: `qwr report --videos`), after the curves: per
+//     env, a clip of each label's median seed (reports/videos.h: by final score, ties by seed,
+//     then run id; the random and behaviour labels left out) played by the application from
+//     the run's checkpoint, written as videos/<env>_<label>_<run id>.webp and shown as an
+//     image; the runs it could not show are listed with the reason, and videos.csv lists every
+//     one. Without it the report has no such section, file or folder.
 //   - Degenerate input: an empty ReportData, or one without any "done" run, still writes a
 //     complete page that says so (with the run list); ReportSummary::has_results is false then,
 //     so the CLI can warn. Only I/O failures throw (core::RuntimeError).

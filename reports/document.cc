@@ -111,6 +111,20 @@ void Document::AddPlot(const std::string& svg, const std::string& stem, const st
   files_.emplace_back(name + ".svg", svg);
 }
 
+std::string Document::AddClip(const std::string& stem, const std::string& webp,
+                              const std::string& alt, const std::string& caption) {
+  const std::string name = "videos/" + SafeFileName(stem) + ".webp";
+  html_ +=
+      "<figure style=\"display:inline-block;width:min-content;vertical-align:top;margin:0.5em 1em "
+      "0.5em 0\">"
+      "<img src=\"" +
+      EscapeXml(name) + "\" alt=\"" + EscapeXml(alt) + "\"><figcaption>" + EscapeXml(caption) +
+      "</figcaption></figure>\n";
+  md_ += "![" + MdEscape(alt) + "](" + name + ")\n\n" + MdEscape(caption) + "\n\n";
+  files_.emplace_back(name, webp);
+  return name;
+}
+
 void Document::Warning(const std::string& text) {
   html_ += "<p class=\"warning\">" + EscapeXml(text) + "</p>\n";
   md_ += "> **" + MdEscape(text) + "**\n\n";
@@ -126,6 +140,7 @@ std::vector<std::string> Document::Write(const std::string& title) {
   std::vector<std::string> written;
   auto put = [&](const std::string& name, const std::string& text) {
     const fs::path p = dir_ / name;
+    if (name.find('/') != std::string::npos) fs::create_directories(p.parent_path(), ec);
     core::WriteFileAtomic(p.string(), text);
     written.push_back(p.string());
   };

@@ -52,6 +52,11 @@ class Document {
   void AddTable(const Table& t);
   // inline in HTML; a file beside report.md
   void AddPlot(const std::string& svg, const std::string& stem, const std::string& title);
+  // an animated WebP written as videos/<stem>.webp (the stem made a file name), shown with its
+  // caption (HTML: an <img>, which browsers animate; Markdown: an image link); returns its path
+  // inside the folder
+  std::string AddClip(const std::string& stem, const std::string& webp, const std::string& alt,
+                      const std::string& caption);
   void Warning(const std::string& text);
   // text appended to <id>.csv as it is
   void RawCsv(const std::string& id, const std::string& text) { csv_[id] += text; }

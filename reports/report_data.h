@@ -87,6 +87,27 @@ struct Theorem2Numbers {
   std::vector<double> pi_star_right;  // π*(right | k), one per chain state
 };
 
+// One clip of the report's Videos section (`qwr report --videos`): the final policy of the
+// median seed of one label on one env. reports/videos.h picks the run; the application plays
+// its checkpoint and fills `webp`, or `reason` when it cannot.
+struct VideoClip {
+  std::string env;
+  std::string label;  // as the report shows it (a label's configurations are split)
+  std::string run_id;
+  uint64_t seed = 0;
+  double score = 0.0;   // the run's final score (its evaluation at its budget)
+  int runs = 0;         // the runs it is the median of
+  std::string webp;     // the animated WebP file's bytes (empty: not shown)
+  std::string reason;   // why it is not shown, e.g. "no checkpoint at PATH" (empty: shown)
+  std::string caption;  // what the clip shows, e.g. "return 812.3 in the first 300 steps"
+};
+
+// The Videos section: the clips and how many env steps each shows at most.
+struct VideoSection {
+  int64_t max_steps = 0;
+  std::vector<VideoClip> clips;
+};
+
 // Everything a report needs. Besides the runs (the loader's, from the database), the numbers
 // the report shows but does not compute: the application fills them (app/
 // commands_report.cc), so that reports/ needs no algorithm and no environment.
@@ -98,6 +119,8 @@ struct ReportData {
   std::map<std::string, double> uniform_returns;
   // the Theorem 2 check (empty: the section says it was not computed)
   std::optional<Theorem2Numbers> theorem2;
+  // the Videos section (nullopt: the report has none, as without `qwr report --videos`)
+  std::optional<VideoSection> videos;
 };
 
 // The label of a run: `label`, or `algo` when the label is empty.

@@ -98,6 +98,7 @@ void Runtime(ReportContext& ctx);            // scores_section.cc
 void Curves(ReportContext& ctx);             // scores_section.cc
 void Aggregates(ReportContext& ctx);         // aggregates.cc
 void DegenerateSection(ReportContext& ctx);  // degenerate_section.cc
+void VideosSection(ReportContext& ctx);      // videos.cc: only when data.videos is set
 // the state-determines-action verdict in one sentence for the summary (empty: no chain runs)
 std::string DegenerateSentence(const ReportContext& ctx);  // degenerate_section.cc
 

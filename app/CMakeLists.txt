@@ -1,5 +1,5 @@
 add_executable(qwr main.cc commands.cc commands_db.cc commands_sweep.cc commands_report.cc
-                   commands_video.cc video_clip.cc)
+                   commands_video.cc report_videos.cc video_clip.cc)
 target_link_libraries(qwr PRIVATE qwr_harness qwr_db qwr_envs_all qwr_sweeps qwr_reports qwr_render
                                   CLI11::CLI11)
 # one stable path for the binary, whatever the source layout: <build>/bin/qwr, beside

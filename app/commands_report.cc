@@ -5,7 +5,9 @@
 // Exit codes: 0 when the report has results; 1 when the database file is missing (the message
 // names the path) or when it has no finished run to compare (no runs at all, or none done: the
 // page that says so is still written and its path printed, with a warning on stderr); 2 for an
-// unknown --sweep (the message lists the valid sweep names) or a bad flag.
+// unknown --sweep (the message lists the valid sweep names) or a bad flag. With --videos
+// (app/report_videos.h) the report gets a Videos section; a run whose clip cannot be made is
+// listed there with the reason, which is not an error.
 #include <fmt/format.h>
 
 #include <cstdint>
@@ -19,6 +21,7 @@
 
 #include "algorithms/qwr/theorem2.h"
 #include "app/commands.h"
+#include "app/report_videos.h"
 #include "core/error.h"
 #include "db/store.h"
 #include "envs/toy/chain.h"
@@ -36,6 +39,9 @@ struct ReportFlags {
   std::vector<std::string> at_steps;
   std::string bootstrap_seed = "0";
   std::string reps;  // empty: the builder's defaults
+  bool videos = false;
+  std::string checkpoints;  // --checkpoints DIR: where the clips' checkpoints are
+  std::string video_steps = "300";
 };
 
 // the Theorem 2 check on the toy chain's grid, as the report shows it
@@ -54,6 +60,29 @@ reports::Theorem2Numbers Theorem2() {
   return out;
 }
 
+// --checkpoints and --video-steps, checked
+ReportVideoOptions VideoOptions(const ReportFlags& flags) {
+  ReportVideoOptions out;
+  out.max_steps = ParseIntFlag("--video-steps", flags.video_steps, /*lo=*/1, /*hi=*/100000);
+  if (!flags.checkpoints.empty() && !std::filesystem::is_directory(flags.checkpoints)) {
+    throw core::UsageError(
+        "--checkpoints must name a folder of RUN_ID.ckpt files; '" + flags.checkpoints + "' is " +
+        (std::filesystem::exists(flags.checkpoints) ? "not a folder" : "not there"));
+  }
+  out.checkpoints = flags.checkpoints;
+  return out;
+}
+
+// "videos: 2 of 6 clips shown (...)"
+void PrintVideos(const reports::VideoSection& videos) {
+  size_t shown = 0;
+  for (const reports::VideoClip& c : videos.clips) shown += c.reason.empty() ? 1 : 0;
+  fmt::print("videos: {} of {} clips shown{}\n", shown, videos.clips.size(),
+             shown < videos.clips.size()
+                 ? " (the Videos section says why the others are not; videos.csv)"
+                 : "");
+}
+
 int RunReport(const ReportFlags& flags) {
   if (flags.db.empty()) throw core::UsageError("--db must name a database file, got ''");
   if (flags.out.empty()) throw core::UsageError("--out must name a folder, got ''");
@@ -67,6 +96,8 @@ int RunReport(const ReportFlags& flags) {
       flags.reps.empty()
           ? 0
           : static_cast<int>(ParseIntFlag("--reps", flags.reps, /*lo=*/100, /*hi=*/10000000));
+  const std::optional<ReportVideoOptions> video =
+      flags.videos ? std::optional<ReportVideoOptions>(VideoOptions(flags)) : std::nullopt;
   if (!std::filesystem::exists(flags.db)) {
     throw core::RuntimeError("no database at '" + flags.db +
                              "' (pass --db, or create one with `qwr run` or `qwr sweep`)");
@@ -89,6 +120,7 @@ int RunReport(const ReportFlags& flags) {
     options.profile_reps = reps;
     options.comparison_reps = reps;
   }
+  if (video) data.videos = ReportVideos(store, data, options, *video);
   const reports::ReportSummary summary = reports::BuildReport(data, options, flags.out);
   const std::string index = summary.files.empty() ? flags.out : summary.files.front();
   fmt::print("{}\n", index);
@@ -98,6 +130,7 @@ int RunReport(const ReportFlags& flags) {
     return core::kExitRuntime;
   }
   fmt::print("{}; {} files in {}\n", summary.message, summary.files.size(), flags.out);
+  if (data.videos) PrintVideos(*data.videos);
   return core::kExitOk;
 }
 
@@ -122,6 +155,19 @@ void AddReportCommands(CLI::App& app) {
   sub->add_option("--reps", flags->reps,
                   "bootstrap replicates of every statistic, at least 100 (default: 50000 for "
                   "aggregates, 2000 for the others)")
+      ->type_name("INT");
+  CLI::Option* videos = sub->add_flag(
+      "--videos", flags->videos,
+      "add a Videos section: per env, a clip of the final policy of each label's median seed, "
+      "played from its checkpoint (files in OUT/videos/)");
+  sub->add_option("--checkpoints", flags->checkpoints,
+                  "read the clips' checkpoints from this folder (RUN_ID.ckpt, e.g. a campaign's "
+                  "table1.sqlite.checkpoints/) instead of the paths the runs record")
+      ->needs(videos)
+      ->type_name("DIR");
+  sub->add_option("--video-steps", flags->video_steps, "env steps each clip shows at most")
+      ->needs(videos)
+      ->capture_default_str()
       ->type_name("INT");
   AddCommand(app, sub, [flags] { return RunReport(*flags); });
 }

@@ -133,10 +133,13 @@ Store Store::Open(const std::string& path, StoreOptions options) {
   {
     int version_rc = sqlite3_exec(store.db_, "PRAGMA user_version", nullptr, nullptr, nullptr);
     // a WAL database in a folder this process cannot write, without its -shm file: SQLite can
-    // only read it as immutable (nobody can be writing it: nobody could create the -shm either)
+    // only read it as immutable (nobody can be writing it: nobody could create the -shm either),
+    // which ignores the -wal file: with writes in it, refused rather than read stale
+    const std::string folder =
+        std::filesystem::path(std::filesystem::absolute(path)).parent_path().string();
     if (version_rc != SQLITE_OK && store.options_.read_only &&
-        ::access(std::filesystem::path(std::filesystem::absolute(path)).parent_path().c_str(),
-                 W_OK) != 0) {
+        ::access(folder.c_str(), W_OK) != 0) {
+      store.RefuseUnreadableWal(folder);
       sqlite3_close_v2(store.db_);
       store.db_ = nullptr;
       const int urc = sqlite3_open_v2(ImmutableUri(path).c_str(), &store.db_,
@@ -179,6 +182,21 @@ Store Store::Open(const std::string& path, StoreOptions options) {
   store.Exec("PRAGMA synchronous = NORMAL");
   store.Migrate();
   return store;
+}
+
+void Store::RefuseUnreadableWal(const std::string& folder) const {
+  std::error_code ec;
+  const std::string wal = path_ + "-wal";
+  const uintmax_t bytes = std::filesystem::file_size(wal, ec);
+  if (ec || bytes == 0) return;
+  Fail(fmt::format(
+      "its write-ahead log {} ({} bytes) may hold writes that are not in the database file yet, "
+      "and SQLite reads the log only through {}-shm, which it cannot create or open in {} (a "
+      "folder this user cannot write); reading the file without its log would give stale "
+      "numbers, so nothing was read. Make {} writable, or copy {} and {} together to a writable "
+      "folder and read the copy (`sqlite3 COPY 'PRAGMA wal_checkpoint(TRUNCATE)'` folds the log "
+      "into it)",
+      wal, bytes, path_, folder, folder, path_, wal));
 }
 
 void Store::CheckReadable() {

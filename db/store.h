@@ -76,7 +76,10 @@ struct StoreOptions {
   // false: a missing file is a RuntimeError instead of a new database (for read-only commands)
   bool create_if_missing = true;
   // true: open read-only (implies !create_if_missing); nothing in the file or its folder is
-  // changed, and a file without the qwr schema is refused instead of given one
+  // changed, and a file without the qwr schema is refused instead of given one. In a folder this
+  // user cannot write, a database whose -shm file is missing is read as immutable when it has no
+  // -wal file (or an empty one), and refused when its -wal file holds data: SQLite cannot read
+  // the log there, and the file alone may be behind it
   bool read_only = false;
 };
 
@@ -280,6 +283,9 @@ class Store {
   [[noreturn]] void Fail(const std::string& what) const;
   void Migrate();
   void CheckReadable();
+  // refuses (names the files and the fix) a database with a non-empty -wal file that cannot be
+  // read in `folder`, which this user cannot write: called before falling back to immutable
+  void RefuseUnreadableWal(const std::string& folder) const;
   void MergeOne(const std::string& shard, const std::string& alias);
   // folds the rows of iterations first..last into `digest` (RowsDigest)
   uint64_t FoldRows(uint64_t digest, const std::string& run_id, int64_t first, int64_t last);

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <exception>
 #include <functional>
+#include <map>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -50,6 +51,13 @@ core::JsonObject RunJson(const db::RunRecord& r, const std::vector<db::EvalRecor
 void AddDbCommands(CLI::App& app);
 // qwr sweep, qwr task (commands_sweep.cc)
 void AddSweepCommands(CLI::App& app);
+// The cells of sweep `sweep` that `store` holds, run id -> the cell's label: the plan of the
+// sweep file the database keeps (planned by this binary, as `qwr sweep` plans it), each cell
+// looked up as the sweep's done-check looks it up, so a run the sweep counts as done is among
+// them however it was made (a hand `qwr run` of the same settings, another sweep, a merged
+// shard). Empty when the database keeps no file for the sweep; a file this binary cannot plan
+// any more (an algorithm or preset gone) gives a warning on stderr and an empty map.
+std::map<std::string, std::string> StoredSweepCells(db::Store& store, const std::string& sweep);
 // qwr report (commands_report.cc)
 void AddReportCommands(CLI::App& app);
 // qwr video (commands_video.cc)

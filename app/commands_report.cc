@@ -5,15 +5,17 @@
 // Exit codes: 0 when the report has results; 1 when the database file is missing (the message
 // names the path) or when it has no finished run to compare (no runs at all, or none done: the
 // page that says so is still written and its path printed, with a warning on stderr); 2 for an
-// unknown --sweep (the message lists the valid sweep names) or a bad flag. With --videos
-// (app/report_videos.h) the report gets a Videos section; a run whose clip cannot be made is
-// listed there with the reason, which is not an error.
+// unknown --sweep (the message lists the valid sweep names) or a bad flag. --sweep NAME shows the
+// sweep's recorded members and every cell of its plan the database holds (StoredSweepCells, the
+// sweep's own lookup). With --videos (app/report_videos.h) the report gets a Videos section; a
+// run whose clip cannot be made is listed there with the reason, which is not an error.
 #include <fmt/format.h>
 
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <limits>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -107,7 +109,8 @@ int RunReport(const ReportFlags& flags) {
   db::Store store = db::Store::Open(flags.db, store_options);
   const std::optional<std::string> sweep =
       flags.sweep.empty() ? std::nullopt : std::optional<std::string>(flags.sweep);
-  reports::ReportData data = reports::LoadReportData(store, sweep);
+  reports::ReportData data = reports::LoadReportData(
+      store, sweep, sweep ? StoredSweepCells(store, *sweep) : std::map<std::string, std::string>{});
   data.uniform_returns = {{"ChainContinuous", envs::ChainContinuous::UniformReturn()},
                           {"ChainGrid", envs::ChainGrid::UniformReturn()}};
   data.theorem2 = Theorem2();

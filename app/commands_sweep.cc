@@ -69,20 +69,25 @@ struct StoredCells {
       db::StoreOptions options;
       options.read_only = true;
       db::Store store = db::Store::Open(path, options);
-      for (const sweeps::Cell& c : plan.cells) {
-        std::optional<db::RunRecord> run = store.GetRun(c.run_id);
-        if (!run) continue;
-        auto it = out.runs.find(c.run_id);
-        // a current run before a stale one, a done one before one that is not, then the furthest
-        const bool further =
-            it == out.runs.end() ||
-            std::make_tuple(Stale(*run).empty(), Done(*run, c), run->env_steps) >
-                std::make_tuple(Stale(it->second.first).empty(), Done(it->second.first, c),
-                                it->second.first.env_steps);
-        if (further) out.runs[c.run_id] = {std::move(*run), path};
-      }
+      out.Add(store, plan);
     }
     return out;
+  }
+
+  // what `store` holds of the plan's cells, where it is further along than what was added before
+  void Add(db::Store& store, const sweeps::Plan& plan) {
+    for (const sweeps::Cell& c : plan.cells) {
+      std::optional<db::RunRecord> run = store.GetRun(c.run_id);
+      if (!run) continue;
+      auto it = runs.find(c.run_id);
+      // a current run before a stale one, a done one before one that is not, then the furthest
+      const bool further =
+          it == runs.end() ||
+          std::make_tuple(Stale(*run).empty(), Done(*run, c), run->env_steps) >
+              std::make_tuple(Stale(it->second.first).empty(), Done(it->second.first, c),
+                              it->second.first.env_steps);
+      if (further) runs[c.run_id] = {std::move(*run), store.path()};
+    }
   }
 
   static std::string Stale(const db::RunRecord& run) { return harness::StaleResults(run); }
@@ -405,6 +410,29 @@ void AddTask(CLI::App& app) {
 }
 
 }  // namespace
+
+std::map<std::string, std::string> StoredSweepCells(db::Store& store, const std::string& sweep) {
+  std::map<std::string, std::string> out;
+  const std::optional<db::SweepRecord> record = store.GetSweep(sweep);
+  if (!record || record->spec.empty()) return out;
+  sweeps::Plan plan;
+  try {
+    plan = sweeps::MakePlan(sweeps::ParseSpec(record->spec, record->file_path), ResolveCell);
+  } catch (const core::UsageError& e) {
+    fmt::print(stderr,
+               "qwr: warning: sweep '{}': its file as {} stores it ({}) does not plan with this "
+               "binary, so only the runs recorded as its members are shown: {}\n",
+               core::TerminalSafe(sweep), store.path(), core::TerminalSafe(record->file_path),
+               e.what());
+    return out;
+  }
+  StoredCells stored;
+  stored.Add(store, plan);
+  for (const sweeps::Cell& c : plan.cells) {
+    if (stored.Find(c) != nullptr) out.emplace(c.run_id, c.label);
+  }
+  return out;
+}
 
 void AddSweepCommands(CLI::App& app) {
   AddSweep(app);

@@ -119,7 +119,8 @@ std::vector<std::pair<std::string, std::string>> SplitProvenance(std::string_vie
   return out;
 }
 
-ReportData LoadReportData(db::Store& store, const std::optional<std::string>& sweep) {
+ReportData LoadReportData(db::Store& store, const std::optional<std::string>& sweep,
+                          const std::map<std::string, std::string>& planned) {
   ReportData data;
   const std::vector<db::RunRecord> all = store.Runs();
   // the members of the sweep, each under the label it has there (a run started by hand and
@@ -127,6 +128,8 @@ ReportData LoadReportData(db::Store& store, const std::optional<std::string>& sw
   std::map<std::string, std::string> label_in_sweep;
   if (sweep) {
     for (db::SweepMember& m : store.SweepMembers(sweep)) label_in_sweep[m.run_id] = m.label;
+    // cells of the sweep's plan made after it recorded its members (by hand, by another sweep)
+    for (const auto& [run_id, label] : planned) label_in_sweep.emplace(run_id, label);
     const std::vector<std::string> names = SweepNames(store);
     if (std::find(names.begin(), names.end(), *sweep) == names.end()) {
       if (names.empty()) {

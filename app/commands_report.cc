@@ -3,12 +3,14 @@
 // algorithms/qwr/theorem2.h) → index.html, report.md and CSV files (reports/builder.h).
 //
 // Exit codes: 0 when the report has results; 1 when the database file is missing (the message
-// names the path) or when it has no finished run to compare (no runs at all, or none done: the
-// page that says so is still written and its path printed, with a warning on stderr); 2 for an
-// unknown --sweep (the message lists the valid sweep names) or a bad flag. --sweep NAME shows the
-// sweep's recorded members and every cell of its plan the database holds (StoredSweepCells, the
-// sweep's own lookup). With --videos (app/report_videos.h) the report gets a Videos section; a
-// run whose clip cannot be made is listed there with the reason, which is not an error.
+// names the path) or cannot be read whole (a -wal file in a folder this user cannot write), or
+// when it has no finished run to compare (no runs at all, or none done: the page that says so is
+// still written and its path printed, with a warning on stderr); 2 for an unknown --sweep (the
+// message lists the valid sweep names), an --out holding files no report wrote, or a bad flag.
+// --sweep NAME shows the sweep's recorded members and every cell of its plan the database holds
+// (StoredSweepCells, the sweep's own lookup). The folder is replaced whole
+// (reports/report_folder.h). With --videos (app/report_videos.h) the report gets a Videos
+// section; a run whose clip cannot be made is listed there with the reason, which is not an error.
 #include <fmt/format.h>
 
 #include <cstdint>
@@ -29,6 +31,7 @@
 #include "envs/toy/chain.h"
 #include "reports/builder.h"
 #include "reports/load.h"
+#include "reports/report_folder.h"
 
 namespace qwr::app {
 namespace {
@@ -124,7 +127,15 @@ int RunReport(const ReportFlags& flags) {
     options.comparison_reps = reps;
   }
   if (video) data.videos = ReportVideos(store, data, options, *video);
-  const reports::ReportSummary summary = reports::BuildReport(data, options, flags.out);
+  // written whole into a new folder that then replaces flags.out (reports/report_folder.h)
+  reports::ReportSummary summary;
+  reports::WriteReportFolder(flags.out, [&](const std::string& folder) {
+    summary = reports::BuildReport(data, options, folder);
+    for (std::string& f : summary.files) {
+      f = (std::filesystem::path(flags.out) / std::filesystem::path(f).lexically_relative(folder))
+              .string();
+    }
+  });
   const std::string index = summary.files.empty() ? flags.out : summary.files.front();
   fmt::print("{}\n", index);
   if (!summary.has_results) {
@@ -146,7 +157,9 @@ void AddReportCommands(CLI::App& app) {
       "compare: missing database, no runs, or no finished run)");
   auto flags = std::make_shared<ReportFlags>();
   sub->add_option("--db", flags->db, "SQLite database")->capture_default_str();
-  sub->add_option("--out", flags->out, "output folder (created; report files are replaced)")
+  sub->add_option("--out", flags->out,
+                  "output folder, replaced whole: new, empty, or an earlier report (marked by its "
+                  "file .qwr-report); refused if it holds other files")
       ->capture_default_str();
   sub->add_option("--sweep", flags->sweep, "only the runs of this sweep (default: every run)");
   sub->add_option("--at-steps", flags->at_steps,

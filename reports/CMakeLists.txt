@@ -6,6 +6,6 @@
 add_library(qwr_reports statistics.cc reference.cc svg.cc document.cc sections.cc builder.cc
                         scores_section.cc aggregates.cc load.cc configuration.cc paper_table.cc
                         paper_table_render.cc verdict.cc cells.cc degenerate_verdict.cc degenerate_render.cc
-                        degenerate_section.cc videos.cc)
+                        degenerate_section.cc videos.cc report_folder.cc)
 target_include_directories(qwr_reports PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(qwr_reports PUBLIC qwr_core qwr_db fmt::fmt)

@@ -6,7 +6,8 @@ target_link_libraries(qwr_catch_main PUBLIC Catch2::Catch2 qwr_flags)
 target_compile_options(qwr_catch_main PRIVATE -O1)
 
 # one subfolder per source folder, each with its own CMakeLists.txt
-foreach(dir core algorithms envs db reports harness sweeps render claims results fuzz build structure)
+foreach(dir core algorithms envs db reports harness sweeps render claims results fuzz build structure
+            adversarial)
   add_subdirectory(${dir})
 endforeach()
 
